@@ -1,0 +1,69 @@
+"""The ``uavoid`` command line: a thin layer over the library.
+
+Each sub-command lives in its own module of this package with a
+``register(subparsers)`` function that adds its parser and sets
+``func`` to a callable taking the parsed arguments and returning an exit code.
+Every :class:`uavoid.errors.UavoidError` is printed on one line and the
+program exits with status 2; it never shows a traceback for bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from uavoid import __version__
+from uavoid.errors import UavoidError
+
+# sub-command modules, in the order ``uavoid --help`` lists them
+_COMMANDS = ("conflicts", "scenarios", "run", "paper", "optimal", "compare")
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line and exit status 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        sys.stderr.write(f"uavoid: error: {message}\n")
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full ``uavoid`` parser with every available sub-command."""
+    parser = _Parser(
+        prog="uavoid",
+        description="Near-time-optimal collision avoidance for unmanned aircraft.",
+    )
+    parser.add_argument("--version", action="version", version=f"uavoid {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name in _COMMANDS:
+        try:
+            module = importlib.import_module(f"uavoid.cli.{name}")
+        except ModuleNotFoundError as err:
+            if err.name == f"uavoid.cli.{name}":
+                continue  # not written yet
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``uavoid`` console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "func", None) is None:
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except UavoidError as err:
+        sys.stderr.write(f"uavoid {args.command}: error: {err}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write("uavoid: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,181 @@
+"""The guidance-law Protocol, what a law observes, what it returns, and the registry.
+
+A guidance law sees what a sensor would give it at the current instant and
+nothing of the future: the ownship's state and goal, and for each intruder its
+position, velocity and (where its motion model has one) its current lateral
+acceleration. It works on a batch of ``E`` encounters with up to ``M``
+intruders each (``intruder_mask`` marks the real ones), and returns a turn-rate
+command for every encounter with ``|u| <= max_turn_rate``, never NaN.
+
+Laws may keep state between steps (hysteresis); :meth:`GuidanceLaw.reset`
+starts a new batch.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, ClassVar, Protocol, TypeVar, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from uavoid.errors import InputError
+
+__all__ = [
+    "LAWS",
+    "Command",
+    "GuidanceLaw",
+    "Observation",
+    "make_law",
+    "register_law",
+]
+
+FloatArray = NDArray[np.float64]
+
+SIDE_NONE = 0
+SIDE_LEFT = 1
+SIDE_RIGHT = -1
+
+
+@dataclass(frozen=True, eq=False)
+class Observation:
+    """What every law sees at one instant, for ``E`` encounters and up to ``M`` intruders.
+
+    All SI; headings counter-clockwise from east; lateral acceleration positive left.
+
+    Attributes
+    ----------
+    t : float
+        Current time, s.
+    dt : float
+        Guidance step, s (the command is held over it).
+    position : (E, 2)
+        Ownship position, m.
+    heading : (E,)
+        Ownship heading psi, rad.
+    speed : (E,)
+        Ownship speed V, m/s.
+    max_turn_rate : (E,)
+        Turn-rate limit C, rad/s.
+    goal : (E, 2)
+        Goal point, m.
+    safety_radius : (E,)
+        Protected radius Rp, m.
+    intruder_position, intruder_velocity : (E, M, 2)
+        m and m/s; padding entries are zero.
+    intruder_acceleration : (E, M)
+        Current lateral acceleration, m/s^2, positive left (0 for none / unknown).
+    intruder_mask : (E, M) bool
+        True for a real intruder.
+    active : (E,) bool
+        False for encounters that have already finished (their command is ignored).
+    """
+
+    t: float
+    dt: float
+    position: FloatArray
+    heading: FloatArray
+    speed: FloatArray
+    max_turn_rate: FloatArray
+    goal: FloatArray
+    safety_radius: FloatArray
+    intruder_position: FloatArray
+    intruder_velocity: FloatArray
+    intruder_acceleration: FloatArray
+    intruder_mask: NDArray[np.bool_]
+    active: NDArray[np.bool_]
+
+    @property
+    def n_encounters(self) -> int:
+        """E."""
+        return int(self.position.shape[0])
+
+    @property
+    def n_intruders(self) -> int:
+        """M, the padded number of intruders per encounter."""
+        return int(self.intruder_position.shape[1])
+
+    @property
+    def velocity(self) -> FloatArray:
+        """Ownship velocity (E, 2), m/s."""
+        return self.speed[:, None] * np.stack([np.cos(self.heading), np.sin(self.heading)], axis=-1)
+
+
+@dataclass(frozen=True, eq=False)
+class Command:
+    """A law's output for ``E`` encounters.
+
+    Attributes
+    ----------
+    turn_rate : (E,)
+        Commanded u, rad/s, positive left, ``|u| <= C``, finite.
+    conflict : (E,) bool
+        True where the law is manoeuvring against a predicted conflict.
+    side : (E,) int8
+        +1 left, -1 right, 0 none (no conflict or recovery).
+    """
+
+    turn_rate: FloatArray
+    conflict: NDArray[np.bool_]
+    side: NDArray[np.int8]
+
+
+@runtime_checkable
+class GuidanceLaw(Protocol):
+    """A guidance law: a turn-rate command from an observation."""
+
+    name: ClassVar[str]
+
+    def reset(self, n_encounters: int) -> None:
+        """Forget any state; the next :meth:`command` starts a batch of ``n_encounters``."""
+        ...
+
+    def command(self, obs: Observation) -> Command:
+        """The command for every encounter of the batch at ``obs.t``."""
+        ...
+
+
+L = TypeVar("L", bound=type)
+
+LAWS: dict[str, type] = {}
+"""Registry of guidance-law classes by name."""
+
+
+def register_law(name: str) -> Callable[[L], L]:
+    """Class decorator registering a guidance law under ``name``."""
+
+    def deco(cls: L) -> L:
+        if name in LAWS:
+            raise ValueError(f"guidance law {name!r} registered twice")
+        LAWS[name] = cls
+        cls.name = name  # type: ignore[attr-defined]
+        return cls
+
+    return deco
+
+
+def make_law(name: str, **params: Any) -> GuidanceLaw:
+    """Build a registered law by name with its parameters.
+
+    Raises
+    ------
+    InputError
+        If no law of that name is registered.
+    """
+    import uavoid.guidance  # noqa: F401  (registers the built-in laws)
+
+    if name not in LAWS:
+        known = ", ".join(sorted(LAWS))
+        raise InputError(f"unknown guidance law (known: {known})", field="law", value=name)
+    law: GuidanceLaw = LAWS[name](**params)
+    return law
+
+
+def saturate(u: FloatArray, limit: FloatArray) -> FloatArray:
+    """Clip a command to ``[-limit, limit]`` and replace non-finite values by 0.
+
+    This is the last line of defence every law applies to its output.
+    """
+    out = np.clip(np.nan_to_num(u, nan=0.0, posinf=0.0, neginf=0.0), -limit, limit)
+    return out
