@@ -9,28 +9,58 @@ each intruder its own time. Time ``0`` is the instant the model was set up.
 Signs are the library's: heading ``psi`` counter-clockwise from east, a
 positive lateral acceleration turns left (``psidot = a / V``). The aviation
 convention (positive = right turn) is converted at the edges only.
+
+Scenario files: the ``from_config`` contract
+--------------------------------------------
+Every registered class has
+
+``from_config(cfg, *, field, base_dir) -> model``
+    builds a ONE-intruder model from the intruder's table of a scenario file,
+    after the loader has removed the keys ``name`` and ``motion``. ``field``
+    says where the table is ("intruders[2]") and prefixes every key in error
+    messages; ``base_dir`` is the folder relative file names are read from
+    (the scenario file's; the current directory if None).
+``config_keys : dict[str, str]``
+    every allowed key and its kind: a dimension of :mod:`uavoid.units`,
+    ``"position"`` (``[east, north]`` lengths) or ``"path"`` (a CSV file).
+``required_keys : frozenset[str]``
+    the keys that must be present (the others have documented defaults).
+
+The table speaks aviation: ``position = ["500 ft", "30380 ft"]`` (east,
+north), ``course`` clockwise from north, ``speed``, and a positive
+``lateral_acceleration`` (or ``amplitude``) is a RIGHT turn. Quantities are
+read with :func:`uavoid.units.parse_quantity` (a bare number is SI). An
+unknown or missing key, or a value the model rejects, raises
+:class:`~uavoid.errors.ScenarioError` naming ``{field}.{key}`` and the value as
+written; a bad unit raises :class:`~uavoid.errors.UnitError` naming it.
+:func:`motion_from_config` looks the class up by its ``motion`` name.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol, TypeVar, runtime_checkable
+from pathlib import Path
+from typing import Any, ClassVar, Protocol, Self, TypeVar, cast, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from uavoid.errors import InputError
+from uavoid.angles import course_to_heading
+from uavoid.errors import InputError, ScenarioError
+from uavoid.motion.config import config_errors, read_config
 
 __all__ = [
     "MOTION_MODELS",
     "Composite",
+    "ConfigurableModel",
     "MotionModel",
     "Static",
     "Straight",
     "Turn",
     "as_positions",
     "as_values",
+    "motion_from_config",
     "register_motion",
 ]
 
@@ -62,6 +92,20 @@ class MotionModel(Protocol):
 
     def lateral_acceleration(self, t: ArrayLike) -> FloatArray:
         """Lateral acceleration in m/s^2, positive left, shape as :meth:`heading`."""
+        ...
+
+
+class ConfigurableModel(Protocol):
+    """The class side of a registered motion model: what a scenario loader uses."""
+
+    name: str
+    config_keys: dict[str, str]
+    required_keys: frozenset[str]
+
+    def from_config(
+        self, cfg: Mapping[str, Any], *, field: str, base_dir: Path | None
+    ) -> MotionModel:
+        """Build a one-intruder model from a scenario file's intruder table."""
         ...
 
 
@@ -132,10 +176,59 @@ def as_positions(value: ArrayLike, field: str) -> FloatArray:
     return arr
 
 
+def motion_from_config(
+    motion: str, cfg: Mapping[str, Any], *, field: str, base_dir: Path | None = None
+) -> MotionModel:
+    """Build a one-intruder model by its registered name from a scenario table.
+
+    Parameters
+    ----------
+    motion : str
+        A key of :data:`MOTION_MODELS` (the table's ``motion`` value).
+    cfg : mapping
+        The intruder's table without ``name`` and ``motion``.
+    field : str
+        Where the table is ("intruders[2]"), for error messages.
+    base_dir : Path, optional
+        Folder of relative file names.
+
+    Raises
+    ------
+    ScenarioError
+        For an unknown motion name (naming ``{field}.motion``) or a bad table.
+
+    Examples
+    --------
+    >>> m = motion_from_config("straight", {"position": ["0 ft", "0 ft"], "course": "90 deg",
+    ...                        "speed": "10 m/s"}, field="intruders[0]")
+    >>> m.position(2.0).round(9) + 0.0
+    array([[20.,  0.]])
+    """
+    if motion not in MOTION_MODELS:
+        known = ", ".join(sorted(MOTION_MODELS))
+        raise ScenarioError(
+            f"unknown motion model (known: {known})", field=f"{field}.motion", value=motion
+        )
+    factory = cast("ConfigurableModel", MOTION_MODELS[motion])
+    return factory.from_config(cfg, field=field, base_dir=base_dir)
+
+
 def _time(t: ArrayLike, n: int) -> FloatArray:
     """Times broadcast against the intruder axis: shape ``broadcast(t, (n,))``."""
     tt = np.asarray(t, dtype=float)
     return np.broadcast_to(tt, np.broadcast_shapes(tt.shape, (n,)))
+
+
+def _arc(heading: FloatArray, speed: FloatArray, rate: FloatArray, dt: FloatArray) -> FloatArray:
+    """Displacement in m after ``dt`` s of a constant turn, shape ``broadcast + (2,)``.
+
+    The chord form ``V dt sinc(w dt / 2) (cos, sin)(psi + w dt / 2)``: exact,
+    valid for ``dt < 0``, and without cancellation as ``w -> 0``.
+    """
+    half = 0.5 * rate * dt
+    chord = speed * dt * np.sinc(half / np.pi)
+    mid = heading + half
+    return np.stack([chord * np.cos(mid), chord * np.sin(mid)], axis=-1)
 
 
 @register_motion("static")
@@ -186,6 +279,22 @@ class Static:
     def speed(self) -> FloatArray:
         """Ground speed in m/s: zero."""
         return np.zeros(self.n)
+
+    config_keys: ClassVar[dict[str, str]] = {"position": "position"}
+    required_keys: ClassVar[frozenset[str]] = frozenset({"position"})
+
+    @classmethod
+    def from_config(cls, cfg: Mapping[str, Any], *, field: str, base_dir: Path | None) -> Self:
+        """One static intruder from a scenario table: key ``position`` (east, north).
+
+        Examples
+        --------
+        >>> Static.from_config({"position": ["1 ft", "0 ft"]}, field="i", base_dir=None).position0
+        array([[0.3048, 0.    ]])
+        """
+        v = read_config(cfg, cls.config_keys, cls.required_keys, field=field, base_dir=base_dir)
+        with config_errors(cfg, field=field):
+            return cls(v["position"])
 
 
 @register_motion("turn")
@@ -289,10 +398,7 @@ class Turn:
     def position(self, t: ArrayLike) -> FloatArray:
         """Positions in m, closed form."""
         tt = _time(t, self.n)
-        half = 0.5 * self.turn_rate * tt
-        chord = self.speed * tt * np.sinc(half / np.pi)
-        mid = self.heading0 + half
-        return self.position0 + np.stack([chord * np.cos(mid), chord * np.sin(mid)], axis=-1)
+        return self.position0 + _arc(self.heading0, self.speed, self.turn_rate, tt)
 
     def velocity(self, t: ArrayLike) -> FloatArray:
         """Velocities in m/s."""
@@ -316,6 +422,38 @@ class Turn:
         a = as_values(lateral_acceleration, "lateral_acceleration", n=vel.shape[0])
         return cls(position, np.arctan2(vel[:, 1], vel[:, 0]), speed, np.where(speed > 0, a, 0.0))
 
+    config_keys: ClassVar[dict[str, str]] = {
+        "position": "position",
+        "course": "angle",
+        "speed": "speed",
+        "lateral_acceleration": "acceleration",
+    }
+    required_keys: ClassVar[frozenset[str]] = frozenset(config_keys)
+
+    @classmethod
+    def from_config(cls, cfg: Mapping[str, Any], *, field: str, base_dir: Path | None) -> Self:
+        """One turning intruder from a scenario table (aviation conventions).
+
+        Keys ``position`` (east, north), ``course`` (clockwise from north),
+        ``speed`` and ``lateral_acceleration`` (positive = RIGHT turn), all
+        required.
+
+        Examples
+        --------
+        >>> m = Turn.from_config({"position": [0, 0], "course": "0 deg", "speed": "10 m/s",
+        ...                       "lateral_acceleration": "1 m/s^2"}, field="i", base_dir=None)
+        >>> m.turn_center.round(9) + 0.0  # a right turn from north: centre to the east
+        array([[100.,   0.]])
+        """
+        v = read_config(cfg, cls.config_keys, cls.required_keys, field=field, base_dir=base_dir)
+        with config_errors(cfg, field=field, rename={"heading": "course"}):
+            return cls(
+                v["position"],
+                course_to_heading(v["course"]),
+                v["speed"],
+                -v["lateral_acceleration"],
+            )
+
 
 @register_motion("straight")
 @dataclass(frozen=True, eq=False)
@@ -330,6 +468,20 @@ class Straight(Turn):
 
     def __init__(self, position: ArrayLike, heading: ArrayLike, speed: ArrayLike) -> None:
         super().__init__(position, heading, speed, 0.0)
+
+    config_keys: ClassVar[dict[str, str]] = {
+        "position": "position",
+        "course": "angle",
+        "speed": "speed",
+    }
+    required_keys: ClassVar[frozenset[str]] = frozenset(config_keys)
+
+    @classmethod
+    def from_config(cls, cfg: Mapping[str, Any], *, field: str, base_dir: Path | None) -> Self:
+        """One straight-flying intruder: keys ``position``, ``course``, ``speed`` (required)."""
+        v = read_config(cfg, cls.config_keys, cls.required_keys, field=field, base_dir=base_dir)
+        with config_errors(cfg, field=field, rename={"heading": "course"}):
+            return cls(v["position"], course_to_heading(v["course"]), v["speed"])
 
 
 @dataclass(frozen=True, eq=False)
