@@ -1,0 +1,268 @@
+"""DO-365 horizontal quantities, computed as DAIDALUS v2 computes and prints them.
+
+All functions are vectorised over pairs: ``rel_pos = s = p_intruder - p_own``
+and ``rel_vel = v = v_intruder - v_own`` have shape ``(..., 2)`` (east, north)
+in m and m/s; results have shape ``(...)``, SI.
+
+What DAIDALUS's columns hold, checked against its own output for ``H1.daa``
+(``../shared/daidalus/gold/DaidalusqAlerting-no_sum.csv``, every row to the
+last printed digit):
+
+- *Horizontal Separation*: ``|s|``.
+- *Horizontal Closure Rate*: the relative horizontal speed ``|v|``. The printed
+  values stay at about 800 kt through and after the closest approach, so the
+  column is not the range rate ``-(s . v)/|s|`` (which goes through 0 and turns
+  negative); that range rate is :func:`horizontal_closure_rate` here.
+- *Projected TCPA*: ``max(0, -(s . v)/|v|^2)``, 0 when ``|v| == 0``: the gold file
+  prints 0.0, not a negative time, once the aircraft diverge.
+- *Projected DCPA*: the distance at that (clipped) TCPA.
+- *Projected HMD*: the least distance over ``[0, lookahead]``.
+- *Projected TAUMOD*: ``(DMOD^2 - |s|^2) / (s . v)`` while closing (``s . v < 0``);
+  NaN here otherwise. It is negative inside DMOD; DAIDALUS prints neither
+  negative nor undefined values (its cells are empty then).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from uavoid.conflict.cpa import _as_pairs, _scalar, closest_approach
+from uavoid.errors import InputError
+from uavoid.units import NMI
+
+__all__ = [
+    "DMOD_PHASE_I",
+    "LOOKAHEAD",
+    "HorizontalMetrics",
+    "horizontal_closure_rate",
+    "horizontal_metrics",
+    "horizontal_separation",
+    "projected_cpa",
+    "projected_hmd",
+    "relative_speed",
+    "taumod",
+]
+
+DMOD_PHASE_I = 0.66 * NMI
+"""DO-365 Phase I horizontal distance threshold DMOD (DTHR), m."""
+LOOKAHEAD = 180.0
+"""Lookahead time of the DO-365 DAIDALUS configurations, s."""
+
+
+def _check_nonnegative(value: ArrayLike, field: str, *, finite: bool) -> NDArray:
+    arr = np.asarray(value, dtype=float)
+    ok = arr >= 0.0
+    if finite:
+        ok &= np.isfinite(arr)
+    if not np.all(ok):
+        raise InputError(
+            "must be finite and >= 0" if finite else "must be >= 0", field=field, value=value
+        )
+    return arr
+
+
+def horizontal_separation(rel_pos: ArrayLike) -> NDArray:
+    """Current horizontal distance ``|s|``, m.
+
+    Examples
+    --------
+    >>> float(horizontal_separation([3.0, 4.0]))
+    5.0
+    """
+    s = np.asarray(rel_pos, dtype=float)
+    if s.ndim == 0 or s.shape[-1] != 2:
+        raise InputError(f"expected shape (..., 2) (east, north), got {s.shape}", field="rel_pos")
+    return _scalar(np.sqrt(s[..., 0] * s[..., 0] + s[..., 1] * s[..., 1]))
+
+
+def horizontal_closure_rate(rel_pos: ArrayLike, rel_vel: ArrayLike) -> NDArray:
+    """Range closure rate ``-(s . v) / |s|``, m/s: positive while closing.
+
+    At ``|s| == 0`` it is ``-|v|`` (the range can only grow). DAIDALUS's column
+    of the same name prints :func:`relative_speed` instead (see the module notes).
+
+    Examples
+    --------
+    >>> float(horizontal_closure_rate([1000.0, 0.0], [-100.0, 50.0]))
+    100.0
+    """
+    s, v = _as_pairs(rel_pos, rel_vel)
+    sv = s[..., 0] * v[..., 0] + s[..., 1] * v[..., 1]
+    rng = np.sqrt(s[..., 0] * s[..., 0] + s[..., 1] * s[..., 1])
+    speed = np.sqrt(v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1])
+    at_zero = rng == 0.0
+    return _scalar(np.where(at_zero, -speed, -sv / np.where(at_zero, 1.0, rng)) + 0.0)
+
+
+def relative_speed(rel_vel: ArrayLike) -> NDArray:
+    """Relative horizontal speed ``|v|``, m/s (DAIDALUS's "Horizontal Closure Rate").
+
+    Examples
+    --------
+    >>> float(relative_speed([-100.0, 0.0]))
+    100.0
+    """
+    v = np.asarray(rel_vel, dtype=float)
+    if v.ndim == 0 or v.shape[-1] != 2:
+        raise InputError(f"expected shape (..., 2) (east, north), got {v.shape}", field="rel_vel")
+    return _scalar(np.sqrt(v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1]))
+
+
+def _distance_at(s: NDArray, v: NDArray, t: NDArray) -> NDArray:
+    dx = s[..., 0] + v[..., 0] * t
+    dy = s[..., 1] + v[..., 1] * t
+    return np.sqrt(dx * dx + dy * dy)
+
+
+def projected_cpa(rel_pos: ArrayLike, rel_vel: ArrayLike) -> tuple[NDArray, NDArray]:
+    """DAIDALUS's projected TCPA (clipped at 0) and DCPA.
+
+    Returns
+    -------
+    tcpa : ndarray, shape (...)
+        ``max(0, t_cpa)``, s; 0 when diverging or when ``|v| == 0``.
+    dcpa : ndarray, shape (...)
+        Distance at ``tcpa``, m (the current range when diverging).
+
+    Examples
+    --------
+    >>> [float(x) for x in projected_cpa([1000.0, 30.0], [-100.0, 0.0])]
+    [10.0, 30.0]
+    >>> [float(x) for x in projected_cpa([1000.0, 30.0], [100.0, 0.0])]
+    [0.0, 1000.4498987955369]
+    """
+    s, v = _as_pairs(rel_pos, rel_vel)
+    t, _ = closest_approach(s, v)
+    t = np.maximum(t, 0.0)
+    return _scalar(np.asarray(t)), _scalar(_distance_at(s, v, t))
+
+
+def projected_hmd(
+    rel_pos: ArrayLike, rel_vel: ArrayLike, lookahead: ArrayLike = LOOKAHEAD
+) -> NDArray:
+    """Least horizontal distance over ``[0, lookahead]``, m (DAIDALUS's projected HMD).
+
+    Examples
+    --------
+    >>> round(float(projected_hmd([1000.0, 30.0], [-100.0, 0.0], lookahead=5.0)), 6)  # CPA: 10 s
+    500.899191
+    """
+    s, v = _as_pairs(rel_pos, rel_vel)
+    horizon = _check_nonnegative(lookahead, "lookahead", finite=False)
+    t, _ = closest_approach(s, v)
+    return _scalar(_distance_at(s, v, np.clip(t, 0.0, horizon)))
+
+
+def taumod(rel_pos: ArrayLike, rel_vel: ArrayLike, dmod: ArrayLike = DMOD_PHASE_I) -> NDArray:
+    """Modified tau ``(DMOD^2 - |s|^2) / (s . v)``, s, while closing; NaN otherwise.
+
+    Closing means ``s . v < 0``. The value is negative inside DMOD.
+
+    Examples
+    --------
+    >>> float(taumod([1000.0, 0.0], [-100.0, 0.0], dmod=500.0))
+    7.5
+    >>> float(taumod([1000.0, 0.0], [100.0, 0.0], dmod=500.0))
+    nan
+    """
+    s, v = _as_pairs(rel_pos, rel_vel)
+    d = _check_nonnegative(dmod, "dmod", finite=True)
+    sv = s[..., 0] * v[..., 0] + s[..., 1] * v[..., 1]
+    ss = s[..., 0] * s[..., 0] + s[..., 1] * s[..., 1]
+    closing = sv < 0.0
+    tau = (d * d - ss) / np.where(closing, sv, -1.0)
+    return _scalar(np.where(closing, tau, np.nan))
+
+
+@dataclass(frozen=True)
+class HorizontalMetrics:
+    """DO-365 horizontal quantities for a batch of pairs, SI, arrays of shape ``(...)``.
+
+    Attributes
+    ----------
+    separation : ndarray
+        ``|s|``, m.
+    closure_rate : ndarray
+        Range closure rate ``-(s . v)/|s|``, m/s.
+    relative_speed : ndarray
+        ``|v|``, m/s: what DAIDALUS prints as "Horizontal Closure Rate".
+    hmd : ndarray
+        Least distance over ``[0, lookahead]``, m.
+    tcpa : ndarray
+        Time of closest approach clipped at 0, s.
+    dcpa : ndarray
+        Distance at ``tcpa``, m.
+    taumod : ndarray
+        Modified tau, s; NaN when not closing, negative inside DMOD.
+    """
+
+    separation: NDArray
+    closure_rate: NDArray
+    relative_speed: NDArray
+    hmd: NDArray
+    tcpa: NDArray
+    dcpa: NDArray
+    taumod: NDArray
+
+
+def horizontal_metrics(
+    rel_pos: ArrayLike,
+    rel_vel: ArrayLike,
+    *,
+    dmod: ArrayLike = DMOD_PHASE_I,
+    lookahead: ArrayLike = LOOKAHEAD,
+) -> HorizontalMetrics:
+    """All DO-365 horizontal quantities at once.
+
+    Parameters
+    ----------
+    rel_pos : array_like, shape (..., 2)
+        ``p_intruder - p_own`` (east, north), m.
+    rel_vel : array_like, shape (..., 2)
+        ``v_intruder - v_own`` (east, north), m/s.
+    dmod : float or array_like, optional
+        Horizontal distance threshold of TAUMOD, m (0.66 nmi, DO-365 Phase I).
+    lookahead : float or array_like, optional
+        Horizon of the projected HMD, s (180 s, as in DO_365B_no_SUM.conf).
+
+    Returns
+    -------
+    HorizontalMetrics
+
+    Raises
+    ------
+    InputError
+        For bad shapes, a negative or non-finite ``dmod`` or a negative or NaN
+        ``lookahead``.
+
+    Examples
+    --------
+    >>> m = horizontal_metrics([10_000.0, 100.0], [-200.0, 0.0], dmod=1000.0, lookahead=30.0)
+    >>> float(m.tcpa), float(m.dcpa), round(float(m.hmd), 3), float(m.taumod)
+    (50.0, 100.0, 4001.25, 49.505)
+    """
+    s, v = _as_pairs(rel_pos, rel_vel)
+    d = _check_nonnegative(dmod, "dmod", finite=True)
+    horizon = _check_nonnegative(lookahead, "lookahead", finite=False)
+    sx, sy, vx, vy = s[..., 0], s[..., 1], v[..., 0], v[..., 1]
+    sv = sx * vx + sy * vy
+    ss = sx * sx + sy * sy
+    vv = vx * vx + vy * vy
+    rng = np.sqrt(ss)
+    speed = np.sqrt(vv)
+    t, _ = closest_approach(s, v)
+    tcpa = np.maximum(t, 0.0)
+    closing = sv < 0.0
+    at_zero = rng == 0.0
+    return HorizontalMetrics(
+        separation=_scalar(rng),
+        closure_rate=_scalar(np.where(at_zero, -speed, -sv / np.where(at_zero, 1.0, rng)) + 0.0),
+        relative_speed=_scalar(speed),
+        hmd=_scalar(_distance_at(s, v, np.clip(t, 0.0, horizon))),
+        tcpa=_scalar(np.asarray(tcpa)),
+        dcpa=_scalar(_distance_at(s, v, tcpa)),
+        taumod=_scalar(np.where(closing, (d * d - ss) / np.where(closing, sv, -1.0), np.nan)),
+    )

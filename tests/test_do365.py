@@ -1,0 +1,147 @@
+"""Tests of uavoid.conflict.do365: DO-365 horizontal quantities as DAIDALUS computes them."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from uavoid.conflict.cpa import closest_approach
+from uavoid.conflict.do365 import (
+    DMOD_PHASE_I,
+    LOOKAHEAD,
+    horizontal_closure_rate,
+    horizontal_metrics,
+    horizontal_separation,
+    projected_cpa,
+    projected_hmd,
+    relative_speed,
+    taumod,
+)
+from uavoid.errors import InputError
+from uavoid.io.daa import read_daa
+from uavoid.units import KT, NMI
+
+DAIDALUS = Path(__file__).resolve().parents[2] / "shared" / "daidalus"
+
+# zero or physically meaningful magnitudes (squares of 1e-300 m underflow to 0)
+coord = st.floats(-1e5, 1e5, allow_nan=False).filter(lambda x: x == 0.0 or abs(x) > 1e-6)
+speed = st.floats(-500.0, 500.0, allow_nan=False).filter(lambda x: x == 0.0 or abs(x) > 1e-3)
+
+
+def test_defaults_match_do365b_configuration() -> None:
+    conf = (DAIDALUS / "Configurations" / "DO_365B_no_SUM.conf").read_text()
+    assert "lookahead_time = 180.0 [s]" in conf
+    assert "DWC_Phase_I_det_1_WCV_DTHR = 0.66 [nmi]" in conf
+    assert LOOKAHEAD == 180.0 and DMOD_PHASE_I == pytest.approx(0.66 * 1852.0)
+
+
+def test_head_on_closing() -> None:
+    m = horizontal_metrics([10_000.0, 100.0], [-200.0, 0.0], dmod=1000.0, lookahead=30.0)
+    assert m.separation == pytest.approx(math.hypot(10_000.0, 100.0))
+    assert m.relative_speed == 200.0
+    assert m.closure_rate == pytest.approx(200.0 * 10_000.0 / math.hypot(10_000.0, 100.0))
+    assert (m.tcpa, m.dcpa) == (50.0, 100.0)
+    assert m.hmd == pytest.approx(math.hypot(4000.0, 100.0))  # at the 30 s horizon
+    assert m.taumod == pytest.approx((1000.0**2 - (10_000.0**2 + 100.0**2)) / -2e6)
+
+
+def test_diverging_pairs_clip_tcpa_and_have_no_taumod() -> None:
+    m = horizontal_metrics([1000.0, 30.0], [100.0, 0.0])
+    assert m.tcpa == 0.0 and not np.signbit(m.tcpa)
+    assert m.dcpa == pytest.approx(math.hypot(1000.0, 30.0)) and m.hmd == m.dcpa
+    assert m.closure_rate < 0.0 < m.relative_speed
+    assert np.isnan(m.taumod)
+
+
+def test_zero_relative_velocity_and_coincidence() -> None:
+    m = horizontal_metrics([[300.0, 400.0], [0.0, 0.0], [0.0, 0.0]], [[0, 0], [0, 0], [5.0, 0.0]])
+    np.testing.assert_array_equal(m.separation, [500.0, 0.0, 0.0])
+    np.testing.assert_array_equal(m.tcpa, 0.0)
+    np.testing.assert_array_equal(m.dcpa, [500.0, 0.0, 0.0])
+    np.testing.assert_array_equal(m.closure_rate, [0.0, 0.0, -5.0])
+    assert np.isnan(m.taumod).all()
+
+
+def test_taumod_negative_inside_dmod() -> None:
+    assert taumod([500.0, 0.0], [-100.0, 0.0], dmod=1000.0) == pytest.approx(-15.0)
+    assert taumod([1000.0, 0.0], [-100.0, 0.0], dmod=0.0) == pytest.approx(10.0)  # = range/rate
+
+
+def test_single_functions_agree_with_metrics() -> None:
+    rng = np.random.default_rng(1)
+    s = rng.uniform(-2e4, 2e4, (50, 2))
+    v = rng.uniform(-300.0, 300.0, (50, 2))
+    m = horizontal_metrics(s, v, dmod=1200.0, lookahead=60.0)
+    np.testing.assert_allclose(horizontal_separation(s), m.separation)
+    np.testing.assert_allclose(horizontal_closure_rate(s, v), m.closure_rate)
+    np.testing.assert_allclose(relative_speed(v), m.relative_speed)
+    np.testing.assert_allclose(projected_hmd(s, v, 60.0), m.hmd)
+    tcpa, dcpa = projected_cpa(s, v)
+    np.testing.assert_allclose(tcpa, m.tcpa)
+    np.testing.assert_allclose(dcpa, m.dcpa)
+    np.testing.assert_allclose(taumod(s, v, 1200.0), m.taumod)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.tuples(coord, coord), st.tuples(speed, speed), st.floats(0.0, 1e4), st.floats(0.0, 600))
+def test_bounds(
+    s: tuple[float, float], v: tuple[float, float], dmod: float, lookahead: float
+) -> None:
+    m = horizontal_metrics(s, v, dmod=dmod, lookahead=lookahead)
+    _, d_cpa = closest_approach(s, v)
+    tol = 1e-9 * (1.0 + m.separation)
+    assert d_cpa - tol <= m.dcpa <= m.hmd + tol and m.hmd <= m.separation + tol
+    assert abs(m.closure_rate) <= m.relative_speed * (1 + 1e-12) + 1e-12
+    assert m.tcpa >= 0.0
+    if m.closure_rate > 0.0:  # closing: taumod defined, positive outside DMOD
+        assert np.isfinite(m.taumod)
+        if m.separation > dmod * (1 + 1e-9):
+            assert m.taumod > 0.0
+    else:
+        assert np.isnan(m.taumod)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [({"dmod": -1.0}, "dmod"), ({"dmod": np.inf}, "dmod"), ({"lookahead": -1.0}, "lookahead")],
+)
+def test_rejects_bad_parameters(kwargs: dict[str, float], field: str) -> None:
+    with pytest.raises(InputError, match=field):
+        horizontal_metrics([1.0, 0.0], [0.0, 1.0], **kwargs)
+
+
+def _gold(name: str) -> list[list[str]]:
+    rows = (DAIDALUS / "gold" / name).read_text().splitlines()
+    return [[f.strip() for f in row.split(",")] for row in rows[2:]]
+
+
+@pytest.mark.parametrize(
+    ("scenario", "gold"),
+    [("H1.daa", "DaidalusqAlerting-no_sum.csv"), ("H1_SUM.daa", "DaidalusAlerting-sum.csv")],
+)
+def test_reproduces_daidalus_gold(scenario: str, gold: str) -> None:
+    """Every row of DAIDALUS's output, to the last printed digit (6 decimals)."""
+    enc = read_daa(DAIDALUS / "Scenarios" / scenario)
+    _, traffic, rel_pos, rel_vel = enc.relative()
+    m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2])
+    rows = _gold(gold)
+    assert len(rows) == traffic.size
+    np.testing.assert_array_equal([float(r[0]) for r in rows], enc.time[enc.step[traffic]])
+    for col, ours in (
+        (8, m.separation / NMI),
+        (10, m.relative_speed / KT),  # DAIDALUS's "Horizontal Closure Rate"
+        (12, m.hmd / NMI),
+        (14, m.tcpa),
+        (15, m.dcpa / NMI),
+    ):
+        want = np.array([float(r[col]) for r in rows])
+        np.testing.assert_allclose(ours, want, rtol=1e-5, atol=5.1e-7, err_msg=rows[0][col])
+    printed = np.array([r[17] != "" for r in rows])
+    np.testing.assert_array_equal(m.taumod >= 0.0, printed)  # empty when negative or undefined
+    want = np.array([float(r[17]) for r in rows if r[17]])
+    np.testing.assert_allclose(m.taumod[printed], want, rtol=1e-5, atol=5.1e-7)
