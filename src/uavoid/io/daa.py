@@ -1,0 +1,595 @@
+"""Reader of DAIDALUS encounter files (``.daa`` geodetic, ``.xyz`` Cartesian).
+
+The format (see ``../shared/daidalus/README.md``):
+
+- Values are separated by commas and/or white space. Blank lines and lines
+  whose first non-blank character is ``#`` are ignored. ``key = value [unit]``
+  parameter lines may come before the header; they are kept as text in
+  :attr:`DaaEncounter.parameters` and not applied.
+- The header names the columns (case-insensitive): the aircraft name (``name``,
+  ``aircraft``, ``id``); position as ``lat``, ``lon``, ``alt`` (geodetic) or
+  ``sx``, ``sy``, ``sz`` (east, north, up); horizontal velocity as ``vx``, ``vy``
+  (east, north) or ``trk``, ``gs`` (course clockwise from north, ground speed);
+  vertical speed ``vz`` or ``vs``; an optional time column. Other columns
+  (``heading``, ``airspeed``, ``alerter``, ``*_std``...) are kept in
+  :attr:`DaaEncounter.extras`.
+- An optional units row follows the header (``[deg]``, ``[nmi]``, ``unitless``,
+  ``[none]``...). Defaults: nmi for sx/sy, ft for alt/sz, deg for lat/lon/trk,
+  knot for gs/vx/vy, fpm for vs/vz, s for time.
+- One aircraft state per row; the rows of one time form a step and the first
+  of them is the ownship. A name ``"`` repeats the previous row's name.
+  Without a time column the file holds one step at t = 0.
+
+Velocities are ground-referenced (``trk``/``gs`` or ``vx``/``vy``); the
+``heading``/``airspeed`` columns of files generated with wind describe the air
+velocity and are only kept as extras. Wind is not applied: the geometry of a
+conflict depends on ground velocities only.
+
+Projection of ``.daa`` files (what DAIDALUS does; it reproduces every printed
+digit of its gold output for ``H1.daa``): at each step, latitude and longitude
+are projected onto the plane tangent to a sphere of radius
+:data:`EARTH_RADIUS` = 1852 * 60 * 180 / pi m (one nautical mile per
+arc-minute) at the ownship, orthographically::
+
+    east  = R cos(lat) sin(lon - lon0)
+    north = R (sin(lat) cos(lat0) - cos(lat) sin(lat0) cos(lon - lon0))
+
+The altitude is the "up" coordinate unchanged. The projected velocity is a
+forward difference over :data:`VELOCITY_STEP` = 10 s: the aircraft is moved
+``gs * 10 s`` along the great circle leaving its position on course ``trk``
+(``trk = atan2(vx, vy)``, ``gs = |(vx, vy)|`` when the file gives vx/vy), both
+ends are projected, and their difference is divided by 10 s. Central
+differences, other steps or the unprojected velocity differ from the gold
+file in the 6th-7th significant digit for an intruder 44 nmi away.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from uavoid.errors import DaaFormatError, UnitError
+from uavoid.units import DIMENSIONS, unit_factor
+
+__all__ = [
+    "EARTH_RADIUS",
+    "VELOCITY_STEP",
+    "DaaEncounter",
+    "parse_daa",
+    "project_orthographic",
+    "read_daa",
+]
+
+EARTH_RADIUS = 1852.0 * 60.0 * 180.0 / math.pi
+"""Radius of DAIDALUS's spherical earth, m: one nautical mile per arc-minute."""
+VELOCITY_STEP = 10.0
+"""Time step of DAIDALUS's projected-velocity difference, s."""
+
+# canonical column -> accepted header spellings (lower case)
+_ALIASES: dict[str, tuple[str, ...]] = {
+    "name": ("name", "aircraft", "id"),
+    "lat": ("lat", "latitude"),
+    "lon": ("lon", "long", "longitude"),
+    "alt": ("alt", "altitude"),
+    "sx": ("sx",),
+    "sy": ("sy",),
+    "sz": ("sz",),
+    "trk": ("trk", "track"),
+    "gs": ("gs", "groundspeed"),
+    "vs": ("vs", "hdot"),
+    "vx": ("vx",),
+    "vy": ("vy",),
+    "vz": ("vz",),
+    "time": ("time", "tm", "st", "clock"),
+}
+_CANONICAL = {alias: key for key, names in _ALIASES.items() for alias in names}
+# canonical column -> (dimension, default unit)
+_KIND: dict[str, tuple[str, str]] = {
+    "lat": ("angle", "deg"),
+    "lon": ("angle", "deg"),
+    "alt": ("length", "ft"),
+    "sx": ("length", "nmi"),
+    "sy": ("length", "nmi"),
+    "sz": ("length", "ft"),
+    "trk": ("angle", "deg"),
+    "gs": ("speed", "knot"),
+    "vs": ("speed", "fpm"),
+    "vx": ("speed", "knot"),
+    "vy": ("speed", "knot"),
+    "vz": ("speed", "fpm"),
+    "time": ("time", "s"),
+}
+_NO_UNIT = ("unitless", "none", "[none]", "[unitless]", "[]", "-", "[-]")
+_SPLIT = re.compile(r"[\s,]+")
+_UNIT_TOKEN = re.compile(r"\[[^\]]*\]|[^\s,\[\]]+")
+_PARAM = re.compile(r"^\s*([^=\s][^=]*?)\s*=\s*(.*?)\s*$")
+
+
+@dataclass(frozen=True)
+class DaaEncounter:
+    """A recorded encounter: aircraft states at a sequence of times (struct of arrays).
+
+    ``n`` rows (one aircraft state each), ``m`` steps (times). Positions and
+    velocities are east, north, up in m and m/s; for ``.daa`` files in the
+    tangent plane of the ownship of the row's step (so the ownship sits at
+    east = north = 0), for ``.xyz`` files as written.
+
+    Attributes
+    ----------
+    source : str or None
+        The file read, if any.
+    geodetic : bool
+        True for lat/lon files (``.daa``), False for sx/sy/sz files (``.xyz``).
+    names : tuple of str
+        Aircraft names in order of first appearance.
+    time : ndarray, shape (m,)
+        Time of each step, s, strictly increasing.
+    ownship : ndarray of int, shape (m,)
+        Row index of the ownship at each step (the step's first row).
+    step : ndarray of int, shape (n,)
+        Step index of each row.
+    aircraft : ndarray of int, shape (n,)
+        Index into ``names`` of each row.
+    position : ndarray, shape (n, 3)
+        East, north, up, m.
+    velocity : ndarray, shape (n, 3)
+        East, north, up, m/s (projected, for ``.daa``).
+    local_velocity : ndarray, shape (n, 3)
+        The velocity as written (east, north, up at the aircraft), m/s.
+    latitude, longitude : ndarray, shape (n,), or None
+        Geodetic position, rad (``.daa`` only).
+    line : ndarray of int, shape (n,)
+        1-based line number of each row in the source.
+    extras : mapping of str to ndarray, shape (n,)
+        Other numeric columns by header name, SI when their unit has a
+        dimension, as written otherwise.
+    units : mapping of str to str
+        The units row as written, by header name (empty without one).
+    parameters : mapping of str to str
+        ``key = value [unit]`` lines, the right-hand side as written.
+    """
+
+    source: str | None
+    geodetic: bool
+    names: tuple[str, ...]
+    time: NDArray[np.float64]
+    ownship: NDArray[np.intp]
+    step: NDArray[np.intp]
+    aircraft: NDArray[np.intp]
+    position: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    local_velocity: NDArray[np.float64]
+    latitude: NDArray[np.float64] | None
+    longitude: NDArray[np.float64] | None
+    line: NDArray[np.intp]
+    extras: Mapping[str, NDArray[np.float64]] = field(default_factory=dict)
+    units: Mapping[str, str] = field(default_factory=dict)
+    parameters: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def n_rows(self) -> int:
+        """Number of aircraft states."""
+        return int(self.step.shape[0])
+
+    @property
+    def n_steps(self) -> int:
+        """Number of times."""
+        return int(self.time.shape[0])
+
+    def traffic_rows(self) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """Every (ownship row, traffic row) pair, in file order.
+
+        Returns
+        -------
+        own, traffic : ndarray of int, shape (k,)
+            Row indices; ``own[i]`` is the ownship row of ``traffic[i]``'s step.
+        """
+        rows = np.arange(self.n_rows)
+        traffic = rows[rows != self.ownship[self.step]]
+        return self.ownship[self.step[traffic]], traffic
+
+    def relative(self) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray, NDArray]:
+        """Traffic relative to the ownship at every step.
+
+        Returns
+        -------
+        own, traffic : ndarray of int, shape (k,)
+            Row indices, as :meth:`traffic_rows`.
+        rel_pos, rel_vel : ndarray, shape (k, 3)
+            ``traffic - ownship`` position (m) and velocity (m/s), east, north, up.
+        """
+        own, traffic = self.traffic_rows()
+        rel_pos = self.position[traffic] - self.position[own]
+        rel_vel = self.velocity[traffic] - self.velocity[own]
+        return own, traffic, rel_pos, rel_vel
+
+
+def project_orthographic(
+    lat: NDArray, lon: NDArray, lat0: NDArray, lon0: NDArray, radius: float = EARTH_RADIUS
+) -> tuple[NDArray, NDArray]:
+    """Orthographic projection onto the plane tangent to a sphere at ``(lat0, lon0)``.
+
+    Parameters
+    ----------
+    lat, lon : ndarray
+        Points, rad.
+    lat0, lon0 : ndarray
+        Tangent points, rad, broadcast against the points.
+    radius : float
+        Sphere radius, m.
+
+    Returns
+    -------
+    east, north : ndarray
+        Coordinates in the tangent plane, m.
+
+    Examples
+    --------
+    One degree (60 nmi of arc) north of the tangent point:
+
+    >>> e, n = project_orthographic(np.radians(1.0), 0.0, 0.0, 0.0)
+    >>> round(float(e), 9), round(float(n), 3)
+    (0.0, 111114.359)
+    """
+    dlon = lon - lon0
+    cos_lat = np.cos(lat)
+    east = radius * cos_lat * np.sin(dlon)
+    north = radius * (np.sin(lat) * np.cos(lat0) - cos_lat * np.sin(lat0) * np.cos(dlon))
+    return east, north
+
+
+def _great_circle_destination(
+    lat: NDArray, lon: NDArray, course: NDArray, distance: NDArray, radius: float = EARTH_RADIUS
+) -> tuple[NDArray, NDArray]:
+    """End of a great-circle path of ``distance`` m leaving ``(lat, lon)`` on ``course`` (rad)."""
+    delta = distance / radius
+    sin_lat, cos_lat = np.sin(lat), np.cos(lat)
+    sin_d, cos_d = np.sin(delta), np.cos(delta)
+    lat2 = np.arcsin(np.clip(sin_lat * cos_d + cos_lat * sin_d * np.cos(course), -1.0, 1.0))
+    lon2 = lon + np.arctan2(np.sin(course) * sin_d * cos_lat, cos_d - sin_lat * np.sin(lat2))
+    return lat2, lon2
+
+
+def read_daa(path: str | Path) -> DaaEncounter:
+    """Read a DAIDALUS ``.daa`` or ``.xyz`` file.
+
+    The kind of file is told by its columns (lat/lon or sx/sy), not by its name.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    DaaEncounter
+
+    Raises
+    ------
+    DaaFormatError
+        If the file cannot be read or is not a valid encounter file; the message
+        names the file, the line, the column and the value.
+    """
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
+        raise DaaFormatError(f"cannot read the file: {reason}", source=source) from None
+    return parse_daa(text, source=source)
+
+
+def _unit_of(
+    column: str, key: str | None, unit: str | None, source: str | None, line: int | None
+) -> tuple[float, str]:
+    """``(factor to SI, unit text)`` of one column."""
+    if key is not None and key in _KIND:
+        kind, default = _KIND[key]
+        text = default if unit is None or unit.lower() in _NO_UNIT else unit
+        try:
+            return unit_factor(text, kind), text
+        except UnitError as err:
+            raise DaaFormatError(
+                err.message, field=column, value=unit, source=source, line=line
+            ) from None
+    if unit is None or unit.lower() in _NO_UNIT:
+        return 1.0, unit or ""
+    for kind in DIMENSIONS:  # an extra column: any known dimension is converted to SI
+        try:
+            return unit_factor(unit, kind), unit
+        except UnitError:
+            continue
+    raise DaaFormatError(
+        f"unknown unit {unit!r}", field=column, value=unit, source=source, line=line
+    )
+
+
+def _fields(line: str) -> list[str]:
+    return [f for f in _SPLIT.split(line.strip().strip(",")) if f]
+
+
+def parse_daa(text: str, *, source: str | None = None) -> DaaEncounter:
+    """Parse the text of a DAIDALUS ``.daa`` or ``.xyz`` file.
+
+    Parameters
+    ----------
+    text : str
+        The file's contents.
+    source : str, optional
+        Where the text came from, for error messages.
+
+    Returns
+    -------
+    DaaEncounter
+
+    Raises
+    ------
+    DaaFormatError
+        For a malformed line, a missing or repeated column, an unknown unit, a
+        value that is not a finite number, a negative ground speed, a latitude
+        beyond +-90 deg, times going backwards, an aircraft twice in one step,
+        or a file without data.
+
+    Examples
+    --------
+    >>> enc = parse_daa('''NAME sx sy sz vx vy vz time
+    ... [none] [m] [m] [m] [m/s] [m/s] [m/s] [s]
+    ... own 0 0 100 10 0 0 0
+    ... intruder 1000 0 100 -10 0 0 0
+    ... ''')
+    >>> enc.names, enc.n_steps, enc.position[1].tolist(), enc.velocity[1].tolist()
+    (('own', 'intruder'), 1, [1000.0, 0.0, 100.0], [-10.0, 0.0, 0.0])
+    """
+
+    def error(
+        message: str, *, line: int | None, column: str | None = None, value: object = None
+    ) -> DaaFormatError:
+        if value is None:
+            return DaaFormatError(message, field=column, source=source, line=line)
+        return DaaFormatError(message, field=column, value=value, source=source, line=line)
+
+    parameters: dict[str, str] = {}
+    header: list[str] | None = None
+    header_line = 0
+    units_row: list[str] | None = None
+    units_line: int | None = None
+    rows: list[list[str]] = []
+    row_lines: list[int] = []
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        stripped = raw.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        if header is None:
+            match = _PARAM.match(stripped)
+            if "=" in stripped:
+                if match is None:
+                    raise error("malformed parameter line (expected key = value)", line=lineno)
+                parameters[match.group(1)] = match.group(2)
+                continue
+            header, header_line = _fields(stripped), lineno
+            continue
+        fields = _fields(stripped)
+        if units_row is None and not rows and "[" in stripped:
+            fields = _UNIT_TOKEN.findall(stripped)  # "[nmi / s]" is one unit
+            units_row, units_line = fields, lineno
+            if len(fields) != len(header):
+                raise error(
+                    f"units row has {len(fields)} entries for {len(header)} columns",
+                    line=lineno,
+                )
+            for column, unit in zip(header, fields, strict=True):
+                if (
+                    not (unit.startswith("[") and unit.endswith("]"))
+                    and unit.lower() not in _NO_UNIT
+                ):
+                    raise error(
+                        "expected a unit in brackets", line=lineno, column=column, value=unit
+                    )
+            continue
+        if len(fields) != len(header):
+            raise error(
+                f"expected {len(header)} values, got {len(fields)}", line=lineno, value=stripped
+            )
+        rows.append(fields)
+        row_lines.append(lineno)
+
+    if header is None:
+        raise error("no header line (NAME lat lon alt ... or NAME sx sy sz ...)", line=None)
+    # map the header to canonical columns
+    index: dict[str, int] = {}
+    extra_cols: list[int] = []
+    for i, column in enumerate(header):
+        key = _CANONICAL.get(column.lower())
+        if key is None:
+            extra_cols.append(i)
+            continue
+        if key in index:
+            raise error("column given twice", line=header_line, column=column)
+        index[key] = i
+    geodetic = "lat" in index or "lon" in index
+    cartesian = "sx" in index or "sy" in index
+    if geodetic and cartesian:
+        raise error("both lat/lon and sx/sy columns", line=header_line)
+    required = ["name"]
+    required += ["lat", "lon", "alt"] if geodetic else ["sx", "sy", "sz"]
+    if "vx" in index or "vy" in index:
+        required += ["vx", "vy"]
+    else:
+        required += ["trk", "gs"]
+    missing = [key for key in required if key not in index]
+    if not ("vz" in index or "vs" in index):
+        missing.append("vs")
+    if missing:
+        names = ", ".join(_ALIASES[key][0] for key in missing)
+        raise error(f"missing required column(s): {names}", line=header_line, column=missing[0])
+    if "vz" in index and "vs" in index:
+        raise error("both vs and vz columns", line=header_line, column=header[index["vz"]])
+    if not rows:
+        raise error("no aircraft states after the header", line=header_line)
+
+    # units
+    unit_text: dict[str, str] = {}
+    factors: dict[int, float] = {}
+    for i, column in enumerate(header):
+        key = _CANONICAL.get(column.lower())
+        given = units_row[i] if units_row is not None else None
+        if given is not None:
+            unit_text[column] = given
+        if key == "name":
+            continue
+        factors[i], _ = _unit_of(column, key, given, source, units_line)
+
+    # numbers: one vectorised conversion, a row-by-row pass only to locate an error
+    numeric = [i for i in range(len(header)) if i != index["name"]]
+    values: NDArray
+    try:
+        values = np.array([[row[i] for i in numeric] for row in rows], dtype=float)
+        valid = bool(np.isfinite(values).all())
+    except ValueError:
+        valid = False
+    if not valid:
+        values = np.empty((len(rows), len(numeric)))
+        for r, (row, lineno) in enumerate(zip(rows, row_lines, strict=True)):
+            for j, i in enumerate(numeric):
+                try:
+                    values[r, j] = float(row[i])
+                except ValueError:
+                    raise error(
+                        "not a number", line=lineno, column=header[i], value=row[i]
+                    ) from None
+                if not math.isfinite(values[r, j]):
+                    raise error("must be finite", line=lineno, column=header[i], value=row[i])
+    column_of = {col: j for j, col in enumerate(numeric)}
+
+    def col(key: str) -> NDArray:
+        i = index[key]
+        return values[:, column_of[i]] * factors[i]
+
+    # names, with '"' repeating the previous row's name
+    names_list: list[str] = []
+    name_index: dict[str, int] = {}
+    aircraft = np.empty(len(rows), dtype=np.intp)
+    previous: str | None = None
+    for r, row in enumerate(rows):
+        name = row[index["name"]]
+        if name == '"':
+            if previous is None:
+                raise error(
+                    'the first row cannot repeat a name with "',
+                    line=row_lines[r],
+                    column=header[index["name"]],
+                    value=name,
+                )
+            name = previous
+        previous = name
+        if name not in name_index:
+            name_index[name] = len(names_list)
+            names_list.append(name)
+        aircraft[r] = name_index[name]
+
+    # times increase per aircraft (strictly: one state per aircraft and time)
+    row_time = col("time") if "time" in index else np.zeros(len(rows))
+    by_aircraft = np.lexsort((np.arange(len(rows)), aircraft))
+    same = aircraft[by_aircraft[1:]] == aircraft[by_aircraft[:-1]]
+    dt = row_time[by_aircraft[1:]] - row_time[by_aircraft[:-1]]
+    offending = by_aircraft[1:][same & (dt <= 0.0)]
+    if offending.size:
+        r = int(offending.min())
+        name = names_list[aircraft[r]]
+        earlier = by_aircraft[np.flatnonzero(by_aircraft == r)[0] - 1]
+        if row_time[r] == row_time[earlier]:
+            raise error(
+                f"aircraft listed twice at the same time (line {row_lines[earlier]})",
+                line=row_lines[r],
+                column=header[index["name"]],
+                value=name,
+            )
+        raise error(
+            f"time goes backwards for {name!r} (line {row_lines[earlier]}: "
+            f"{rows[earlier][index['time']]})",
+            line=row_lines[r],
+            column=header[index["time"]],
+            value=rows[r][index["time"]],
+        )
+    # steps: rows in time order (file order within a time); the first of each is the ownship
+    perm = np.argsort(row_time, kind="stable")
+    if np.any(perm != np.arange(len(rows))):
+        values, aircraft, row_time = values[perm], aircraft[perm], row_time[perm]
+        rows = [rows[i] for i in perm]
+        row_lines = [row_lines[i] for i in perm]
+    new_step = np.concatenate([[True], np.diff(row_time) > 0.0])
+    step = np.cumsum(new_step) - 1
+    ownship = np.flatnonzero(new_step).astype(np.intp)
+    time = row_time[ownship]
+
+    # horizontal velocity as course and ground speed
+    if "vx" in index:
+        ve, vn = col("vx"), col("vy")
+        course = np.arctan2(ve, vn)
+        speed = np.sqrt(ve * ve + vn * vn)
+    else:
+        course, speed = col("trk"), col("gs")
+        negative = np.flatnonzero(speed < 0.0)
+        if negative.size:
+            r = int(negative[0])
+            raise error(
+                "ground speed must be >= 0",
+                line=row_lines[r],
+                column=header[index["gs"]],
+                value=rows[r][index["gs"]],
+            )
+        ve, vn = speed * np.sin(course), speed * np.cos(course)
+    vup = col("vz") if "vz" in index else col("vs")
+    local_velocity = np.stack([ve, vn, vup], axis=-1)
+
+    latitude: NDArray | None = None
+    longitude: NDArray | None = None
+    if geodetic:
+        lat, lon, up = col("lat"), col("lon"), col("alt")
+        beyond = np.flatnonzero(np.abs(lat) > 0.5 * math.pi)
+        if beyond.size:
+            r = int(beyond[0])
+            raise error(
+                "latitude beyond +-90 deg",
+                line=row_lines[r],
+                column=header[index["lat"]],
+                value=rows[r][index["lat"]],
+            )
+        lat0, lon0 = lat[ownship][step], lon[ownship][step]
+        east, north = project_orthographic(lat, lon, lat0, lon0)
+        lat2, lon2 = _great_circle_destination(lat, lon, course, speed * VELOCITY_STEP)
+        east2, north2 = project_orthographic(lat2, lon2, lat0, lon0)
+        position = np.stack([east, north, up], axis=-1)
+        velocity = np.stack(
+            [(east2 - east) / VELOCITY_STEP, (north2 - north) / VELOCITY_STEP, vup], axis=-1
+        )
+        latitude, longitude = lat, lon
+    else:
+        position = np.stack([col("sx"), col("sy"), col("sz")], axis=-1)
+        velocity = local_velocity.copy()
+
+    extras = {header[i]: values[:, column_of[i]] * factors[i] for i in extra_cols}
+    return DaaEncounter(
+        source=source,
+        geodetic=geodetic,
+        names=tuple(names_list),
+        time=time,
+        ownship=ownship,
+        step=step.astype(np.intp),
+        aircraft=aircraft,
+        position=position,
+        velocity=velocity,
+        local_velocity=local_velocity,
+        latitude=latitude,
+        longitude=longitude,
+        line=np.asarray(row_lines, dtype=np.intp),
+        extras=extras,
+        units=unit_text,
+        parameters=parameters,
+    )
