@@ -1,0 +1,28 @@
+"""Figures of encounters (matplotlib without pyplot: the Agg renderer, no screen needed).
+
+* :func:`plot_encounter` - the encounter plane: paths, safety circles at the
+  closest approach, start, goal, an optional minimum-time reference;
+* :func:`plot_separation`, :func:`plot_turn_rate` and
+  :func:`plot_intruder_acceleration` - time histories (the last one is the
+  paper's Fig. 10, drawn with the aviation sign: positive = right turn);
+* :func:`animate_encounter` - an animated GIF.
+
+Every function takes :class:`Trace` objects (plain arrays) and returns a
+:class:`matplotlib.figure.Figure`; :func:`save_figure` writes one.
+"""
+
+from uavoid.plot._common import save_figure
+from uavoid.plot.animate import animate_encounter
+from uavoid.plot.encounter import plot_encounter
+from uavoid.plot.timeseries import plot_intruder_acceleration, plot_separation, plot_turn_rate
+from uavoid.plot.trace import Trace
+
+__all__ = [
+    "Trace",
+    "animate_encounter",
+    "plot_encounter",
+    "plot_intruder_acceleration",
+    "plot_separation",
+    "plot_turn_rate",
+    "save_figure",
+]
