@@ -20,6 +20,7 @@ from uavoid.motion.base import (
 )
 from uavoid.motion.cosine import CosineTurn
 from uavoid.motion.integrated import HeadingIntegrated
+from uavoid.motion.table import TableTurn
 
 __all__ = [
     "MOTION_MODELS",
@@ -30,6 +31,7 @@ __all__ = [
     "MotionModel",
     "Static",
     "Straight",
+    "TableTurn",
     "Turn",
     "as_positions",
     "as_values",
