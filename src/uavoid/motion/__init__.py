@@ -21,6 +21,7 @@ from uavoid.motion.base import (
 from uavoid.motion.cosine import CosineTurn
 from uavoid.motion.integrated import HeadingIntegrated
 from uavoid.motion.table import TableTurn
+from uavoid.motion.track import Track
 
 __all__ = [
     "MOTION_MODELS",
@@ -32,6 +33,7 @@ __all__ = [
     "Static",
     "Straight",
     "TableTurn",
+    "Track",
     "Turn",
     "as_positions",
     "as_values",

@@ -62,6 +62,7 @@ __all__ = [
     "as_values",
     "motion_from_config",
     "register_motion",
+    "strictly_increasing_times",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -174,6 +175,27 @@ def as_positions(value: ArrayLike, field: str) -> FloatArray:
     if bad.any():
         raise InputError("must be finite", field=field, value=float(arr[bad][0]))
     return arr
+
+
+def strictly_increasing_times(times: ArrayLike, field: str, *, minimum: int = 1) -> FloatArray:
+    """Validate sample times: finite, 1-d, strictly increasing, at least ``minimum`` of them.
+
+    Raises
+    ------
+    InputError
+        Naming ``field`` and the first offending value.
+    """
+    tk = as_values(times, field)
+    if tk.size < minimum:
+        raise InputError(f"needs at least {minimum} samples, got {tk.size}", field=field)
+    bad = np.flatnonzero(np.diff(tk) <= 0.0)
+    if bad.size:
+        raise InputError(
+            f"must be strictly increasing (sample {bad[0] + 1} is not after sample {bad[0]})",
+            field=field,
+            value=float(tk[bad[0] + 1]),
+        )
+    return tk
 
 
 def motion_from_config(

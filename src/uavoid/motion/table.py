@@ -13,32 +13,17 @@ from numpy.typing import ArrayLike
 
 from uavoid.angles import course_to_heading
 from uavoid.errors import InputError
-from uavoid.motion.base import _arc, as_positions, as_values, register_motion
+from uavoid.motion.base import (
+    _arc,
+    as_positions,
+    as_values,
+    register_motion,
+    strictly_increasing_times,
+)
 from uavoid.motion.config import config_errors, read_config, read_csv_columns
 from uavoid.motion.integrated import FloatArray, HeadingIntegrated, checked_time
 
-__all__ = ["TableTurn", "strictly_increasing_times"]
-
-
-def strictly_increasing_times(times: ArrayLike, field: str, *, minimum: int = 1) -> FloatArray:
-    """Validate sample times: finite, 1-d, strictly increasing, at least ``minimum`` of them.
-
-    Raises
-    ------
-    InputError
-        Naming ``field`` and the first offending value.
-    """
-    tk = as_values(times, field)
-    if tk.size < minimum:
-        raise InputError(f"needs at least {minimum} samples, got {tk.size}", field=field)
-    bad = np.flatnonzero(np.diff(tk) <= 0.0)
-    if bad.size:
-        raise InputError(
-            f"must be strictly increasing (sample {bad[0] + 1} is not after sample {bad[0]})",
-            field=field,
-            value=float(tk[bad[0] + 1]),
-        )
-    return tk
+__all__ = ["TableTurn"]
 
 
 @register_motion("table-turn")

@@ -1,0 +1,149 @@
+"""The track intruder: a recorded track of time-stamped positions, interpolated."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar, Self
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.interpolate import CubicSpline
+
+from uavoid.errors import InputError
+from uavoid.motion.base import register_motion, strictly_increasing_times
+from uavoid.motion.config import config_errors, read_config, read_csv_columns
+from uavoid.motion.integrated import FloatArray, checked_time
+
+__all__ = ["Track"]
+
+
+@register_motion("track")
+@dataclass(frozen=True, eq=False)
+class Track:
+    """Intruders replaying recorded tracks on a common time base.
+
+    Positions are interpolated per coordinate by a cubic spline with
+    not-a-knot ends (a straight line for 2 samples, a parabola for 3). The
+    spline was chosen because it is twice continuously differentiable, so the
+    velocity and the lateral acceleration a conflict predictor reads from it
+    are continuous; it is fourth-order accurate on smooth flight and exact for
+    straight flight at constant speed. PCHIP was rejected because it forces
+    each coordinate flat at sampled extrema, which a turning aircraft passes
+    every half turn, and its second derivative jumps at every sample; linear
+    interpolation because its velocity jumps and it has no turn at all. The
+    price is some overshoot next to abrupt manoeuvres in noisy data: smooth
+    such tracks first.
+
+    Velocity and lateral acceleration are the derivatives of that spline,
+    ``heading = atan2(vy, vx)`` (wrapped to (-pi, pi], 0 when the velocity is
+    0) and ``a = (vx ay - vy ax) / |v|`` (positive left). Before the first and
+    after the last sample the intruder flies straight on at the end velocity
+    (lateral acceleration 0).
+
+    Parameters
+    ----------
+    times : array_like, shape (m,)
+        Sample times, s, on the model's time axis (0 = set-up), finite and
+        strictly increasing, m >= 2.
+    positions : array_like, shape (m, 2) or (m, n, 2)
+        Positions (east, north), m, of one intruder or of ``n``.
+
+    Raises
+    ------
+    InputError
+        Naming ``times`` or ``positions``.
+
+    Examples
+    --------
+    >>> m = Track([0.0, 10.0, 20.0], [[0.0, 0.0], [100.0, 0.0], [200.0, 0.0]])
+    >>> m.position(25.0).round(9) + 0.0, m.velocity(5.0).round(9) + 0.0
+    (array([[250.,   0.]]), array([[10.,  0.]]))
+    """
+
+    name: ClassVar[str]
+    times: FloatArray
+    positions: FloatArray
+    _coef: FloatArray = dataclasses.field(repr=False)  # (4, m-1, n, 2) cubic in t - t_j
+
+    def __init__(self, times: ArrayLike, positions: ArrayLike) -> None:
+        tk = strictly_increasing_times(times, "times", minimum=2)
+        pos = np.asarray(positions, dtype=float)
+        if pos.ndim == 2:
+            pos = pos[:, None, :]
+        if pos.ndim != 3 or pos.shape[0] != tk.size or pos.shape[2] != 2:
+            raise InputError(
+                f"expected shape ({tk.size}, 2) or ({tk.size}, n, 2), got {np.shape(positions)}",
+                field="positions",
+            )
+        bad = ~np.isfinite(pos)
+        if bad.any():
+            raise InputError("must be finite", field="positions", value=float(pos[bad][0]))
+        spline = CubicSpline(tk, pos, axis=0, bc_type="not-a-knot")
+        object.__setattr__(self, "times", tk)
+        object.__setattr__(self, "positions", pos)
+        object.__setattr__(self, "_coef", np.ascontiguousarray(spline.c))
+
+    @property
+    def n(self) -> int:
+        """Number of intruders."""
+        return int(self.positions.shape[1])
+
+    def _evaluate(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Position, velocity and acceleration (shape ``broadcast(t, (n,)) + (2,)``)."""
+        tt = checked_time(t, self.n)
+        inside = np.clip(tt, self.times[0], self.times[-1])
+        j = np.clip(np.searchsorted(self.times, inside, side="right") - 1, 0, self.times.size - 2)
+        rows = np.arange(self.n)
+        dt = (inside - self.times[j])[..., None]
+        c3, c2, c1, c0 = (self._coef[i, j, rows] for i in range(4))
+        p = ((c3 * dt + c2) * dt + c1) * dt + c0
+        v = (3.0 * c3 * dt + 2.0 * c2) * dt + c1
+        a = 6.0 * c3 * dt + 2.0 * c2
+        out = (tt != inside)[..., None]
+        p = p + v * (tt - inside)[..., None]
+        return p, v, np.where(out, 0.0, a)
+
+    def position(self, t: ArrayLike) -> FloatArray:
+        """Positions in m, shape ``broadcast(t, (n,)) + (2,)``."""
+        return self._evaluate(t)[0]
+
+    def velocity(self, t: ArrayLike) -> FloatArray:
+        """Velocities in m/s (the spline's derivative), same shape as :meth:`position`."""
+        return self._evaluate(t)[1]
+
+    def heading(self, t: ArrayLike) -> FloatArray:
+        """Heading ``atan2(vy, vx)`` in rad, wrapped to (-pi, pi], shape ``broadcast(t, (n,))``."""
+        v = self._evaluate(t)[1]
+        return np.arctan2(v[..., 1], v[..., 0])
+
+    def lateral_acceleration(self, t: ArrayLike) -> FloatArray:
+        """``(v x a) / |v|`` in m/s^2, positive left (0 where the velocity is 0)."""
+        _, v, a = self._evaluate(t)
+        speed = np.hypot(v[..., 0], v[..., 1])
+        cross = v[..., 0] * a[..., 1] - v[..., 1] * a[..., 0]
+        return np.where(speed > 0.0, cross / np.where(speed > 0.0, speed, 1.0), 0.0)
+
+    config_keys: ClassVar[dict[str, str]] = {"file": "path"}
+    required_keys: ClassVar[frozenset[str]] = frozenset({"file"})
+
+    @classmethod
+    def from_config(cls, cfg: Mapping[str, Any], *, field: str, base_dir: Path | None) -> Self:
+        """One recorded intruder from a scenario table: key ``file``.
+
+        ``file`` is a CSV file (relative to ``base_dir``) with the columns
+        ``time``, ``east`` and ``north`` and a units row, for example::
+
+            time,east,north
+            [s],[ft],[ft]
+            0,500,30380
+            10,2590,33030
+        """
+        v = read_config(cfg, cls.config_keys, cls.required_keys, field=field, base_dir=base_dir)
+        table = read_csv_columns(
+            v["file"], {"time": "time", "east": "length", "north": "length"}, field=f"{field}.file"
+        )
+        with config_errors(cfg, field=field, rename={"times": "file", "positions": "file"}):
+            return cls(table["time"], np.stack([table["east"], table["north"]], axis=-1))
