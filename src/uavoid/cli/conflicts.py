@@ -1,0 +1,198 @@
+"""``uavoid conflicts FILE``: DO-365 horizontal quantities of a DAIDALUS encounter file.
+
+Reads a ``.daa`` or ``.xyz`` file (:func:`uavoid.io.daa.read_daa`) and prints,
+for each time and traffic aircraft, the columns DAIDALUS's alerting output
+gives for the horizontal plane, under DAIDALUS's own names and units (s, nmi,
+knot) and with its number format (6 decimals, trailing zeros dropped). The
+TAUMOD column keeps DAIDALUS's name, "Projected TAUMOD (WCV*)", so that a CSV
+written here lines up with DAIDALUS's: its cells are empty when TAUMOD is
+undefined (not closing) or negative (inside DMOD), as DAIDALUS prints them.
+
+Quantities on the command line may carry units ("0.66nmi", "180 s"); a bare
+number is SI. Defaults are those of ``DO_365B_no_SUM.conf``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uavoid.conflict.do365 import horizontal_metrics
+from uavoid.errors import InputError
+from uavoid.io.daa import read_daa
+from uavoid.units import KT, NMI, parse_quantity
+
+__all__ = ["COLUMNS", "conflict_rows", "format_number", "register", "run", "write_csv"]
+
+COLUMNS: tuple[tuple[str, str], ...] = (
+    ("Time", "[s]"),
+    ("Ownship", ""),
+    ("Traffic", ""),
+    ("Horizontal Separation", "[nmi]"),
+    ("Horizontal Closure Rate", "[knot]"),
+    ("Projected HMD", "[nmi]"),
+    ("Projected TCPA", "[s]"),
+    ("Projected DCPA", "[nmi]"),
+    ("Projected TAUMOD (WCV*)", "[s]"),
+)
+"""DAIDALUS's names and units of the columns written, in order."""
+
+
+def format_number(value: float) -> str:
+    """A number as DAIDALUS prints it: 6 decimals, trailing zeros dropped, one kept.
+
+    NaN prints empty and infinity as ``infty``.
+
+    Examples
+    --------
+    >>> format_number(4.559190), format_number(0.0), format_number(180.0), format_number(-1e-9)
+    ('4.55919', '0.0', '180.0', '0.0')
+    """
+    if math.isnan(value):
+        return ""
+    if math.isinf(value):
+        return "infty" if value > 0 else "-infty"
+    text = f"{value:.6f}".rstrip("0")
+    if text.endswith("."):
+        text += "0"
+    return "0.0" if text == "-0.0" else text
+
+
+def conflict_rows(path: str | Path, *, dmod: float, lookahead: float) -> list[list[str]]:
+    """The formatted rows of ``uavoid conflicts`` for one file, in file order.
+
+    Parameters
+    ----------
+    path : str or Path
+        A DAIDALUS ``.daa`` or ``.xyz`` file.
+    dmod : float
+        TAUMOD distance threshold, m.
+    lookahead : float
+        Lookahead of the projected HMD, s.
+
+    Returns
+    -------
+    list of list of str
+        One row per (time, traffic aircraft), the cells of :data:`COLUMNS`.
+    """
+    enc = read_daa(path)
+    own, traffic, rel_pos, rel_vel = enc.relative()
+    m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dmod, lookahead=lookahead)
+    taumod = np.where(m.taumod >= 0.0, m.taumod, np.nan)  # DAIDALUS prints none < 0
+    numbers = np.stack(
+        [
+            m.separation / NMI,
+            m.relative_speed / KT,  # what DAIDALUS calls the horizontal closure rate
+            m.hmd / NMI,
+            m.tcpa,
+            m.dcpa / NMI,
+            taumod,
+        ],
+        axis=-1,
+    ).tolist()
+    times = enc.time[enc.step[traffic]].tolist()
+    names = enc.names
+    own_names = [names[i] for i in enc.aircraft[own].tolist()]
+    traffic_names = [names[i] for i in enc.aircraft[traffic].tolist()]
+    return [
+        [format_number(t), o, x, *(format_number(v) for v in row)]
+        for t, o, x, row in zip(times, own_names, traffic_names, numbers, strict=True)
+    ]
+
+
+def write_csv(rows: Iterable[Sequence[str]], out: Any) -> None:
+    """Write rows as DAIDALUS writes its CSV: a names row, a units row, then the data.
+
+    The names row is ``" Time, Ownship, ..."``, the units row ``"[s],,, [nmi], ..."``
+    and cells are separated by ``", "``.
+    """
+    out.write("".join(f" {name}," for name, _ in COLUMNS)[:-1] + "\n")
+    units = [COLUMNS[0][1]] + [f" {unit}" if unit else "" for _, unit in COLUMNS[1:]]
+    out.write(",".join(units) + "\n")
+    for row in rows:
+        out.write(", ".join(row) + "\n")
+
+
+def _write_table(rows: list[list[str]], out: Any) -> None:
+    names = [name for name, _ in COLUMNS]
+    units = [unit for _, unit in COLUMNS]
+    widths = [
+        max(len(names[j]), len(units[j]), *(len(r[j]) for r in rows)) for j in range(len(names))
+    ]
+    text_columns = (1, 2)
+
+    def line(cells: Sequence[str]) -> str:
+        return "  ".join(
+            c.ljust(w) if j in text_columns else c.rjust(w)
+            for j, (c, w) in enumerate(zip(cells, widths, strict=True))
+        ).rstrip()
+
+    out.write(line(names) + "\n")
+    out.write(line(units) + "\n")
+    for row in rows:
+        out.write(line(row) + "\n")
+
+
+def _quantity(text: str, kind: str, option: str) -> float:
+    value = parse_quantity(text, kind, field=option)
+    if value < 0.0:
+        raise InputError("must be >= 0", field=option, value=text)
+    return value
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``uavoid conflicts``; returns the exit status."""
+    dmod = _quantity(args.dmod, "length", "--dmod")
+    lookahead = _quantity(args.lookahead, "time", "--lookahead")
+    rows = conflict_rows(args.file, dmod=dmod, lookahead=lookahead)
+    if args.csv is None:
+        _write_table(rows, sys.stdout)
+    elif args.csv == "-":
+        write_csv(rows, sys.stdout)
+    else:
+        try:
+            with open(args.csv, "w", encoding="utf-8", newline="\n") as out:
+                write_csv(rows, out)
+        except OSError as err:
+            raise InputError(
+                f"cannot write: {err.strerror or err}", field="--csv", value=args.csv
+            ) from None
+        print(f"wrote {len(rows)} rows to {args.csv}")
+    return 0
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``conflicts`` sub-command to the ``uavoid`` parser."""
+    parser = subparsers.add_parser(
+        "conflicts",
+        help="DO-365 horizontal conflict quantities of a DAIDALUS .daa/.xyz file",
+        description=(
+            "For each time and traffic aircraft of a DAIDALUS .daa or .xyz encounter file, "
+            "print the horizontal separation, closure rate (relative speed, as DAIDALUS), "
+            "projected HMD, TCPA, DCPA and TAUMOD under DAIDALUS's column names and units."
+        ),
+    )
+    parser.add_argument("file", help="a DAIDALUS .daa (lat/lon) or .xyz (sx/sy/sz) file")
+    parser.add_argument(
+        "--dmod",
+        default="0.66nmi",
+        help="TAUMOD distance threshold DMOD, with a unit (default: 0.66nmi; bare number: m)",
+    )
+    parser.add_argument(
+        "--lookahead",
+        default="180s",
+        help="lookahead time of the projected HMD (default: 180s; bare number: s)",
+    )
+    parser.add_argument(
+        "--csv",
+        metavar="OUT",
+        help="write DAIDALUS-style CSV (names row, units row, data) to OUT instead of "
+        "printing a table; '-' writes it to stdout",
+    )
+    parser.set_defaults(func=run)
