@@ -6,6 +6,7 @@ aviation conventions; :mod:`uavoid.io.scenario_file` converts them at the edge.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -72,6 +73,21 @@ class Scenario:
     content : dict
         The scenario as a plain mapping (the parsed TOML for a file); its
         canonical JSON is what :meth:`content_hash` hashes.
+
+    Raises
+    ------
+    ScenarioError
+        On construction, naming the attribute (``speed``,
+        ``intruders[0].position``...) and the value, for: an empty name;
+        ``display_units`` not one of m, ft, nmi; a ``dt``, ``max_time``,
+        ``speed``, ``max_turn_rate``, ``goal_tolerance`` or ``safety_radius``
+        that is not finite and positive; ``dt > max_time``; a position, goal or
+        heading that is not finite; a goal within ``goal_tolerance`` of the
+        start (the run would end at once); two intruders of the same name; an
+        ownship that starts inside an intruder's protected circle (distance
+        < ``safety_radius`` at t = 0); a goal inside the protected circle of a
+        static intruder (it cannot be reached without a violation).
+        Allowed: no intruders; a moving intruder that starts on the goal.
     """
 
     name: str
@@ -90,6 +106,9 @@ class Scenario:
     source: str | None = None
     content: dict[str, Any] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        _validate(self)
+
     @property
     def traffic(self) -> Composite:
         """All intruders as one motion model (``n = len(intruders)``)."""
@@ -107,3 +126,87 @@ class Scenario:
 
         text = json.dumps(self.content, sort_keys=True, separators=(",", ":"), default=str)
         return hashlib.sha256(text.encode()).hexdigest()
+
+
+DISPLAY_UNITS = ("m", "ft", "nmi")
+"""Allowed values of :attr:`Scenario.display_units`."""
+
+
+def _point(value: Any, name: str) -> NDArray[np.float64]:
+    arr = np.array(value, dtype=float)
+    if arr.shape != (2,):
+        raise ScenarioError("expected a point (east, north) in m", field=name, value=value)
+    if not np.isfinite(arr).all():
+        raise ScenarioError("must be finite", field=name, value=arr.tolist())
+    arr.flags.writeable = False
+    return arr
+
+
+def _validate(s: Scenario) -> None:
+    """Check a scenario and normalise its attributes (floats, read-only (2,) arrays, tuple)."""
+    put = object.__setattr__
+    if not isinstance(s.name, str) or not s.name.strip():
+        raise ScenarioError("must be a non-empty string", field="name", value=s.name)
+    if s.display_units not in DISPLAY_UNITS:
+        raise ScenarioError(
+            f"must be one of {', '.join(DISPLAY_UNITS)}",
+            field="display_units",
+            value=s.display_units,
+        )
+    for name in ("dt", "max_time", "speed", "max_turn_rate", "goal_tolerance", "safety_radius"):
+        value = getattr(s, name)
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ScenarioError("must be a number", field=name, value=value) from None
+        if not (math.isfinite(number) and number > 0.0):
+            raise ScenarioError("must be finite and positive", field=name, value=value)
+        put(s, name, number)
+    if s.dt > s.max_time:
+        raise ScenarioError(
+            f"must not exceed max_time = {s.max_time:.6g} s", field="dt", value=s.dt
+        )
+    heading = float(s.heading)
+    if not math.isfinite(heading):
+        raise ScenarioError("must be finite", field="heading", value=s.heading)
+    put(s, "heading", heading)
+    put(s, "position", _point(s.position, "position"))
+    put(s, "goal", _point(s.goal, "goal"))
+    put(s, "intruders", tuple(s.intruders))
+    distance = float(np.hypot(*(s.goal - s.position)))
+    if distance <= s.goal_tolerance:
+        raise ScenarioError(
+            f"the goal is {distance:.6g} m from the start, within goal_tolerance "
+            f"= {s.goal_tolerance:.6g} m",
+            field="goal",
+            value=s.goal.tolist(),
+        )
+    seen: set[str] = set()
+    for k, intruder in enumerate(s.intruders):
+        if not isinstance(intruder, Intruder):
+            raise ScenarioError(
+                "expected an Intruder", field=f"intruders[{k}]", value=type(intruder).__name__
+            )
+        if intruder.name in seen:
+            raise ScenarioError(
+                "two intruders have this name", field=f"intruders[{k}].name", value=intruder.name
+            )
+        seen.add(intruder.name)
+        start = np.asarray(intruder.motion.position(0.0), dtype=float).reshape(2)
+        gap = float(np.hypot(*(start - s.position)))
+        if not gap >= s.safety_radius:
+            raise ScenarioError(
+                f"the ownship starts inside this intruder's protected circle (distance {gap:.6g} m "
+                f"< safety_radius = {s.safety_radius:.6g} m)",
+                field=f"intruders[{k}].position",
+                value=start.tolist(),
+            )
+        if getattr(intruder.motion, "name", None) == "static":
+            gap = float(np.hypot(*(start - s.goal)))
+            if gap < s.safety_radius:
+                raise ScenarioError(
+                    f"the goal is inside this static intruder's protected circle (distance "
+                    f"{gap:.6g} m < safety_radius = {s.safety_radius:.6g} m)",
+                    field=f"intruders[{k}].position",
+                    value=start.tolist(),
+                )
