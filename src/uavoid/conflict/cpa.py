@@ -58,8 +58,7 @@ def _norm(x: NDArray, y: NDArray) -> NDArray:
     """``sqrt(x^2 + y^2)``, overwriting ``x`` (np.hypot is ~5x slower here)."""
     x = np.asarray(x)
     out = np.multiply(x, x, out=x)
-    y2 = np.multiply(y, y)
-    out += y2
+    out += np.multiply(y, y)
     return np.sqrt(out, out=out)
 
 
@@ -77,13 +76,11 @@ def _cpa(s: NDArray, v: NDArray) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     np.multiply(vy, vy, out=buf)
     vv += buf
     still = vv == 0.0
-    # t = -(s.v)/|v|^2, with t = 0 where |v| == 0 (then s.v == 0 too)
-    den = np.negative(vv)
-    np.copyto(den, -1.0, where=still)
+    # t = -(s.v)/|v|^2 = (0 - s.v)/|v|^2 (never -0.0), with t = 0 where |v| == 0 (s.v == 0 there)
+    den = np.add(vv, still)  # 1 where |v| == 0
+    t = np.subtract(0.0, sv)
     with np.errstate(over="ignore"):  # |v| denormal: t overflows to inf, d to inf
-        t = np.divide(sv, den)
-    np.copyto(t, 0.0, where=still)
-    t += 0.0  # -0.0 -> 0.0
+        np.divide(t, den, out=t)
     # d = |s + v t|
     dx = np.multiply(vx, t)
     dx += sx
@@ -261,7 +258,8 @@ def predict_straight(
     shape = np.broadcast_shapes(t.shape, r.shape, horizon.shape)
 
     def out(a: ArrayLike) -> NDArray:
-        return _scalar(np.broadcast_to(np.asarray(a), shape))
+        arr = np.asarray(a)
+        return _scalar(arr if arr.shape == shape else np.array(np.broadcast_to(arr, shape)))
 
     return StraightConflict(
         t_cpa=out(t),
