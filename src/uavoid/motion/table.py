@@ -90,8 +90,8 @@ class TableTurn(HeadingIntegrated):
         tk = strictly_increasing_times(times, "times")
         m = tk.size
         acc = np.asarray(accelerations, dtype=float)
-        if acc.ndim <= 1:
-            acc = np.broadcast_to(as_values(acc, "accelerations", n=m), (n, m))
+        if acc.shape == (m,):
+            acc = np.broadcast_to(acc, (n, m))
         elif acc.shape != (n, m):
             raise InputError(
                 f"expected shape ({m},) or ({n}, {m}), got {acc.shape}", field="accelerations"
