@@ -29,7 +29,7 @@ class CosineTurn(HeadingIntegrated):
     closed form,
 
     ``psi(t) = psi0 + (A / (w V)) (sin(w t + phase) - sin(phase))``
-    ``       = psi0 + (A / V) t sinc(w t / 2) cos(w t / 2 + phase)``
+    ``       = psi0 + (2 A / (w V)) sin(w t / 2) cos(w t / 2 + phase)``
 
     (the second form, used here, has no cancellation as ``P -> inf``, where it
     tends to the constant turn ``a = A cos(phase)``). Positions are the
@@ -75,7 +75,7 @@ class CosineTurn(HeadingIntegrated):
     amplitude: FloatArray
     period: FloatArray
     phase: FloatArray
-    _rate: FloatArray = dataclasses.field(repr=False)  # A / V, rad/s
+    _gain: FloatArray = dataclasses.field(repr=False)  # 2 A / (w V), rad
 
     def __init__(
         self,
@@ -102,8 +102,8 @@ class CosineTurn(HeadingIntegrated):
         object.__setattr__(self, "period", per)
         object.__setattr__(self, "phase", phi)
         rate = np.where(v > 0.0, amp / np.where(v > 0.0, v, 1.0), 0.0)
-        object.__setattr__(self, "_rate", rate)
         omega = 2.0 * np.pi / per
+        object.__setattr__(self, "_gain", 2.0 * rate / omega)
         self._setup(
             p,
             as_values(heading, "heading", n=n),
@@ -114,7 +114,7 @@ class CosineTurn(HeadingIntegrated):
 
     def _heading(self, tt: FloatArray) -> FloatArray:
         half = np.pi / self.period * tt
-        return self.heading0 + self._rate * tt * np.sinc(half / np.pi) * np.cos(half + self.phase)
+        return self.heading0 + self._gain * np.sin(half) * np.cos(half + self.phase)
 
     def lateral_acceleration(self, t: ArrayLike) -> FloatArray:
         """``A cos(2 pi t / P + phase)`` in m/s^2, positive left."""
