@@ -37,8 +37,9 @@ class CosineTurn(HeadingIntegrated):
     (:mod:`uavoid.motion.integrated`), tabulated over at most one period:
     ``psi`` has period ``P``, so ``p(t + P) = p(t) + D`` with the drift ``D``
     of one period, and any time (negative, or hours ahead) is folded into
-    ``[0, P)``. The error is below 1e-9 m over 600 s at 103 m/s (tested
-    against an adaptive ODE solution).
+    ``[0, P)``. Measured error at 337 ft/s, 3.37 ft/s^2, P = 120 s: 1e-11 m
+    after 600 s and 2e-10 m after an hour (against adaptive quadrature), far
+    inside the 1 ft required over 600 s.
 
     Parameters
     ----------

@@ -12,10 +12,15 @@ quadrature: a table holds ``p`` at nodes ``t_k`` (a uniform grid of step
 :attr:`HeadingIntegrated.step` plus every time where ``psi`` is not smooth),
 accumulated panel by panel, and ``p(t) = p(t_k) + int_{t_k}^t`` with ``t_k``
 the node at or before ``t``. The step keeps the heading change (and the phase
-of any periodic forcing) within 0.5 rad per panel, where the quadrature error
-of one panel is below 1e-20 of its length; what remains is rounding, about
-1e-9 m after an hour. The table is extended on demand, in both directions
-of time (negative times are supported), and is shared by every evaluation.
+of any periodic forcing) within 0.5 rad per panel, where the truncation error
+of the rule is negligible and what remains is rounding: against adaptive
+quadrature (scipy ``quad``) the cosine turn at 103 m/s is within 1e-11 m
+after 600 s and 2e-10 m after an hour. The table is extended on demand, in
+both directions of time (negative times are supported); a time so far away
+that the table would exceed :data:`MAX_TABLE` entries is an
+:class:`~uavoid.errors.InputError`. Extending the table mutates the model, so
+share a model between threads only after a first call that covers the times
+the threads will use.
 """
 
 from __future__ import annotations
