@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["cone_edges", "hmd_straight", "tangent_arc_length"]
+__all__ = ["cone_edges", "hmd_straight"]
 
 FloatArray = NDArray[np.float64]
 
@@ -118,51 +118,3 @@ def hmd_straight(
     dx = rx + wx * t
     dy = ry + wy * t
     return np.sqrt(dx * dx + dy * dy), t
-
-
-def tangent_arc_length(
-    start: FloatArray,
-    center: FloatArray,
-    radius: FloatArray,
-    goal: FloatArray,
-    side: FloatArray,
-) -> FloatArray:
-    """Length of tangent + arc + tangent from ``start`` round a circle to ``goal``.
-
-    Parameters
-    ----------
-    start, center, goal : (..., 2)
-        m, broadcast.
-    radius : (...)
-        m.
-    side : (...)
-        +1 passes with the circle on the aircraft's right (a clockwise arc, the
-        "left" manoeuvre), -1 the other way.
-
-    Returns
-    -------
-    length : (...)
-        m. Where ``start`` or ``goal`` is inside the circle, the tangent there is
-        taken as 0 long (the point is treated as on the circle).
-
-    Examples
-    --------
-    From 2 R south of a circle to 2 R north of it, either side:
-
-    >>> L = tangent_arc_length(np.array([0.0, -2.0]), np.zeros(2), np.array(1.0),
-    ...                        np.array([0.0, 2.0]), np.array([1.0, -1.0]))
-    >>> (L - (2 * np.sqrt(3) + np.pi / 3)).round(12).tolist()
-    [0.0, 0.0]
-    """
-    sx = start[..., 0] - center[..., 0]
-    sy = start[..., 1] - center[..., 1]
-    gx = goal[..., 0] - center[..., 0]
-    gy = goal[..., 1] - center[..., 1]
-    ds = np.maximum(np.sqrt(sx * sx + sy * sy), radius)
-    dg = np.maximum(np.sqrt(gx * gx + gy * gy), radius)
-    ls = np.sqrt(ds * ds - radius * radius)
-    lg = np.sqrt(dg * dg - radius * radius)
-    phi_a = np.arctan2(sy, sx) - side * np.arccos(radius / ds)
-    phi_b = np.arctan2(gy, gx) + side * np.arccos(radius / dg)
-    arc = np.mod(side * (phi_a - phi_b), 2.0 * np.pi)
-    return ls + radius * arc + lg

@@ -1,0 +1,401 @@
+"""The ``near-optimal`` guidance law: the paper's idea without its chattering.
+
+The paper's idea is kept: fly straight to the goal while that is clear;
+otherwise compare the time of going round on the left and on the right and take
+the faster tangent. What changes (see ``docs/near-optimal.md``):
+
+* Candidate headings are the goal bearing and the edges of every intruder's
+  collision cone at the ownship's constant speed (:func:`~uavoid.guidance.cone.cone_edges`;
+  exact for static and straight intruders, refined against the constant-turn
+  prediction for turning ones). A candidate is feasible when its straight
+  continuation keeps every intruder at least the riding radius away up to the
+  candidate's horizon.
+* Each candidate's time to goal is estimated with the turn-rate limit (the turn
+  onto the heading counts): tangent + arc + tangent round a static obstacle,
+  fly-the-edge-then-direct round a moving one.
+* Hysteresis: a side (left or right of the goal bearing) once taken is kept
+  until the goal is clear, unless the other side becomes clearly faster
+  (``switch_ratio``, ``switch_s``) or the committed side has no feasible heading.
+* Heading tracking is dead-beat with feed-forward of the target's rate of turn,
+  ``u = wrap(c - psi) / dt + dc/dt``, saturated at ``C``: it reaches a tangent
+  without overshoot and then rides it (a static circle at ``V / R``).
+* Recovery: inside a protected circle, fly straight away from the nearest
+  intruder (the heading that makes the range grow fastest); with no feasible
+  heading outside, the heading that keeps the largest least distance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from uavoid.conflict.exact import exact_conflict
+from uavoid.errors import InputError
+from uavoid.guidance.base import Command, Observation, register_law, saturate
+from uavoid.guidance.cone import cone_edges, hmd_straight
+from uavoid.guidance.tangents import maneuver_paths
+from uavoid.motion.base import Turn
+
+__all__ = ["NearOptimal", "NearOptimalParams"]
+
+FloatArray = NDArray[np.float64]
+
+_TWO_PI = 2.0 * np.pi
+
+
+def _wrap(a: FloatArray) -> FloatArray:
+    return np.pi - np.mod(np.pi - a, _TWO_PI)
+
+
+@dataclass(frozen=True)
+class NearOptimalParams:
+    """Named margins and hysteresis of the ``near-optimal`` law (all SI).
+
+    Attributes
+    ----------
+    buffer_ratio, buffer_m : float
+        The law rides the circle of radius ``Rp * (1 + buffer_ratio) + buffer_m``
+        (defaults 0.05 % and 1 m: about 1.9 m for Rp = 6000 ft), which absorbs
+        the discretisation of the step so the true separation stays >= Rp.
+    switch_ratio, switch_s : float
+        The other side must be faster by ``switch_ratio`` of the time to goal
+        plus ``switch_s`` seconds before the law switches sides (1 %, 2 s).
+    horizon_s : float
+        Longest look-ahead of any candidate, s (600).
+    deadband : float
+        Commands smaller than this fraction of ``C`` are sent as 0, so numerical
+        noise on a straight tangent is not a turn (1e-4).
+    turning_iterations : int
+        Secant iterations refining a turning intruder's cone edges (6).
+    """
+
+    buffer_ratio: float = 5e-4
+    buffer_m: float = 1.0
+    switch_ratio: float = 0.01
+    switch_s: float = 2.0
+    horizon_s: float = 600.0
+    deadband: float = 1e-4
+    turning_iterations: int = 6
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not np.isfinite(value) or value < 0:
+                raise InputError("must be finite and >= 0", field=f.name, value=value)
+        if self.horizon_s <= 0:
+            raise InputError("must be positive", field="horizon_s", value=self.horizon_s)
+
+
+@register_law("near-optimal")
+class NearOptimal:
+    """Chattering-free, separation-keeping law for several moving and turning intruders.
+
+    Parameters
+    ----------
+    params : NearOptimalParams, optional
+    **overrides
+        Fields of :class:`NearOptimalParams` to change.
+    """
+
+    name: ClassVar[str]
+
+    def __init__(self, params: NearOptimalParams | None = None, **overrides: Any) -> None:
+        base = params or NearOptimalParams()
+        if overrides:
+            known = {f.name for f in fields(base)}
+            for key in overrides:
+                if key not in known:
+                    raise InputError("unknown parameter of near-optimal", field=key)
+            base = NearOptimalParams(**{**base.__dict__, **overrides})
+        self.params = base
+        self.reset(0)
+
+    def reset(self, n_encounters: int) -> None:
+        """Forget the committed sides and the previous targets."""
+        self._side = np.zeros(n_encounters, dtype=np.int8)
+        self._edges: FloatArray | None = None  # last refined turning edges (E, M, 4)
+
+    def command(self, obs: Observation) -> Command:
+        """Turn-rate command for every encounter (see the module docstring)."""
+        prm = self.params
+        e = obs.n_encounters
+        if self._side.shape[0] != e:
+            self.reset(e)
+        p = obs.position
+        psi = obs.heading
+        speed = obs.speed
+        cmax = obs.max_turn_rate
+        ride = obs.safety_radius * (1.0 + prm.buffer_ratio) + prm.buffer_m
+        mask = obs.intruder_mask
+        r = obs.intruder_position - p[:, None, :]  # (E, M, 2)
+        dist = np.sqrt(np.einsum("emi,emi->em", r, r))
+        # never closer than the riding radius, or than now if already inside it
+        # (so riding the circle, or leaving it, stays feasible)
+        floor = np.minimum(ride[:, None], dist) * (1.0 - 1e-9) - 1e-6
+        to_goal = obs.goal - p
+        dist_goal = np.sqrt(np.einsum("ei,ei->e", to_goal, to_goal))
+        chi_g = np.arctan2(to_goal[:, 1], to_goal[:, 0])
+
+        # the goal bearing first: where it is clear, fly it (the paper's first branch)
+        vel_g = speed[:, None] * np.stack([np.cos(chi_g), np.sin(chi_g)], axis=-1)
+        horizon_g = np.minimum(dist_goal / np.maximum(speed, 1e-9), prm.horizon_s)
+        d_g, _ = self._least_distance(obs, r, vel_g[:, None, :], horizon_g[:, None])
+        clear = ((d_g[:, 0, :] >= floor) | ~mask).all(axis=1)
+
+        target = chi_g.copy()
+        nxt_shift = np.zeros(e)
+        best = np.zeros(e, dtype=np.int64)
+        side = np.zeros(e, dtype=np.int8)
+        todo = np.flatnonzero(~clear & obs.active)
+        if self._edges is None or self._edges.shape[:2] != (e, obs.n_intruders):
+            self._edges = np.full((e, obs.n_intruders, 4), np.nan)
+        self._edges[clear] = np.nan
+        if todo.size:
+            sub = self._manoeuvre(
+                obs, todo, r[todo], dist[todo], floor[todo], ride[todo], chi_g[todo]
+            )
+            target[todo], nxt_shift[todo], best[todo], side[todo] = sub
+
+        # dead-beat tracking with feed-forward: aim the heading at the end of the step at
+        # the target seen from where the step ends, so a tangent is reached without
+        # overshoot and a circle is ridden at V / R
+        u0 = saturate(_wrap(target - psi) / obs.dt, cmax)
+        half = 0.5 * u0 * obs.dt
+        step = speed * obs.dt * np.sinc(half / np.pi)
+        p2 = p + np.stack([step * np.cos(psi + half), step * np.sin(psi + half)], axis=-1)
+        g2 = obs.goal - p2
+        target2 = np.where(best == 0, np.arctan2(g2[:, 1], g2[:, 0]), target + nxt_shift)
+        u = _wrap(target2 - psi) / obs.dt
+        u = np.where(np.abs(u) < prm.deadband * cmax, 0.0, u)
+        u = saturate(u, cmax)
+
+        keep = obs.active
+        self._side = np.where(keep, side, self._side).astype(np.int8)
+        conflict = (best != 0) & keep
+        return Command(turn_rate=u, conflict=conflict, side=side)
+
+    # -- pieces ---------------------------------------------------------------------------
+
+    def _least_distance(
+        self,
+        obs: Observation,
+        r: FloatArray,
+        vel: FloatArray,
+        horizon: FloatArray,
+        rows: NDArray[np.int64] | None = None,
+    ) -> tuple[FloatArray, FloatArray]:
+        """Least distance to every intruder over ``[0, horizon]`` flying ``vel`` straight.
+
+        ``r`` (E', M, 2), ``vel`` (E', K, 2), ``horizon`` (E', K); returns (E', K, M)
+        distance and time. Straight and static intruders in closed form; turning ones
+        (a sensed lateral acceleration) exactly against their constant-turn prediction.
+        """
+        sel = slice(None) if rows is None else rows
+        v = obs.intruder_velocity[sel]
+        acc = obs.intruder_acceleration[sel]
+        w = v[:, None, :, :] - vel[:, :, None, :]
+        d, t = hmd_straight(r[:, None, :, :], w, horizon[:, :, None])
+        turning = (acc != 0.0) & obs.intruder_mask[sel]
+        if turning.any():
+            k = vel.shape[1]
+            ee, mm = np.nonzero(turning)
+            ee = np.repeat(ee, k)
+            mm = np.repeat(mm, k)
+            kk = np.tile(np.arange(k), ee.size // k)
+            model = Turn.from_state(r[ee, mm], v[ee, mm], acc[ee, mm])
+            res = exact_conflict(
+                np.zeros((ee.size, 2)),
+                vel[ee, kk],
+                model,
+                1.0,
+                horizon=np.minimum(horizon[ee, kk], self.params.horizon_s),
+            )
+            d[ee, kk, mm] = res.d_min
+            t[ee, kk, mm] = res.t_min
+        return d, t
+
+    def _manoeuvre(
+        self,
+        obs: Observation,
+        rows: NDArray[np.int64],
+        r: FloatArray,
+        dist: FloatArray,
+        floor: FloatArray,
+        ride: FloatArray,
+        chi_g: FloatArray,
+    ) -> tuple[FloatArray, FloatArray, NDArray[np.int64], NDArray[np.int8]]:
+        """Best feasible candidate heading for the encounters ``rows`` that need one.
+
+        Returns the target heading, its predicted change over the next step, the
+        chosen candidate (0 goal, 1 + 4 j + edge for intruder j, -1 recovery) and
+        the side (+1 left, -1 right of the goal bearing, 0 none).
+        """
+        prm = self.params
+        n = rows.size
+        m = obs.n_intruders
+        p = obs.position[rows]
+        psi = obs.heading[rows]
+        speed = obs.speed[rows]
+        cmax = obs.max_turn_rate[rows]
+        goal = obs.goal[rows]
+        mask = obs.intruder_mask[rows]
+        q = obs.intruder_position[rows]
+        v = obs.intruder_velocity[rows]
+        dt = obs.dt
+
+        edges, edge_ok = cone_edges(r, v, speed[:, None], ride[:, None])  # (n, M, 4)
+        edge_ok &= mask[:, :, None]
+        # where the step ends if flown along each edge: the edges' rate of turn
+        ahead = (
+            r
+            + (
+                v
+                - speed[:, None, None]
+                * np.stack([np.cos(edges[..., 0]), np.sin(edges[..., 0])], -1)
+            )
+            * dt
+        )
+        edges2, _ = cone_edges(ahead, v, speed[:, None], ride[:, None])
+        shift = _wrap(edges2 - edges)
+        turning = (obs.intruder_acceleration[rows] != 0.0) & mask
+        if turning.any():
+            edges, edge_ok = self._refine_turning(obs, rows, r, edges, edge_ok, turning, ride)
+        k = 1 + 4 * m
+        cand = np.concatenate([chi_g[:, None], edges.reshape(n, 4 * m)], axis=1)  # (n, K)
+        valid = np.concatenate([np.ones((n, 1), dtype=bool), edge_ok.reshape(n, 4 * m)], axis=1)
+        shift = np.concatenate([np.zeros((n, 1)), shift.reshape(n, 4 * m)], axis=1)
+        owner = np.concatenate([[0], np.repeat(np.arange(m), 4)])
+        is_edge = np.arange(k) > 0
+        left_edge = np.concatenate([[False], np.tile([True, False, True, False], m)])
+
+        # time to goal: turn at C onto the candidate, then fly it
+        delta = _wrap(cand - psi[:, None])
+        t_turn = np.abs(delta) / cmax[:, None]
+        half = 0.5 * delta
+        chord = speed[:, None] * t_turn * np.sinc(half / np.pi)
+        mid = psi[:, None] + half
+        p1 = p[:, None, :] + np.stack([chord * np.cos(mid), chord * np.sin(mid)], axis=-1)
+        vel_c = speed[:, None, None] * np.stack([np.cos(cand), np.sin(cand)], axis=-1)
+        q_own = q[:, owner, :]  # (n, K, 2)
+        v_own = v[:, owner, :]
+        q1 = q_own + v_own * t_turn[..., None]
+        _, t_star = hmd_straight(q1 - p1, v_own - vel_c, np.full((n, k), np.inf))
+        p_star = p1 + vel_c * t_star[..., None]
+        g1 = goal[:, None, :]
+        direct = t_star + np.sqrt(np.sum((g1 - p_star) ** 2, axis=-1)) / speed[:, None]
+        moving = np.sum(v_own * v_own, axis=-1) > 1e-6
+        paths = maneuver_paths(p1, g1, q1, ride[:, None])
+        around = np.where(left_edge, paths.left_length, paths.right_length) / speed[:, None]
+        travel = np.where(moving, direct, around)
+        travel[:, 0] = np.sqrt(np.sum((g1[:, 0] - p1[:, 0]) ** 2, axis=-1)) / speed
+        est = t_turn + travel
+
+        # feasibility against every intruder up to the candidate's horizon: an edge is
+        # followed until its own intruder is passed, the goal bearing until the goal
+        horizon = np.where(is_edge, np.minimum(t_star, prm.horizon_s), 0.0)
+        dmin, _ = self._least_distance(obs, r, vel_c, horizon, rows)
+        clear = (dmin >= floor[:, None, :]) | ~mask[:, None, :]
+        feasible = valid & clear.all(axis=2)
+        feasible[:, 0] = False  # the caller found the goal bearing blocked
+
+        # hysteresis on the side of the goal bearing
+        side_k = np.where(is_edge, np.sign(_wrap(cand - chi_g[:, None])), 0).astype(np.int8)
+        committed = self._side[rows][:, None]
+        penalty = (committed != 0) & (side_k == -committed)
+        cost = np.where(penalty, est * (1.0 + prm.switch_ratio) + prm.switch_s, est)
+        cost = np.where(feasible, cost, np.inf)
+        best = np.argmin(cost, axis=1)
+        idx = np.arange(n)
+        found = np.isfinite(cost[idx, best])
+
+        # recovery: inside a protected circle, or no feasible heading
+        ratio = np.where(mask, dist / obs.safety_radius[rows][:, None], np.inf)
+        nearest = np.argmin(ratio, axis=1)
+        inside = ratio[idx, nearest] < 1.0
+        away = np.arctan2(-r[idx, nearest, 1], -r[idx, nearest, 0])
+        least = np.where(mask[:, None, :], dmin, np.inf).min(axis=2)
+        fallback = np.argmax(np.where(valid & is_edge, least, -np.inf), axis=1)
+        best = np.where(found, best, fallback)
+        target = np.where(inside, away, cand[idx, best])
+        nxt = np.where(inside, 0.0, shift[idx, best])
+        best = np.where(inside, -1, best)
+        side = np.where(best > 0, side_k[idx, np.maximum(best, 0)], 0).astype(np.int8)
+        return target, nxt, best, side
+
+    def _refine_turning(
+        self,
+        obs: Observation,
+        rows: NDArray[np.int64],
+        r: FloatArray,
+        edges: FloatArray,
+        edge_ok: NDArray[np.bool_],
+        turning: NDArray[np.bool_],
+        ride: FloatArray,
+    ) -> tuple[FloatArray, NDArray[np.bool_]]:
+        """Move a turning intruder's cone edges to where the exact least distance is ``ride``.
+
+        From the last step's edge (or the straight-line edge), step outwards or
+        inwards with doubling steps until the least distance brackets ``ride``,
+        then bisect; the edge is the outer (clear) end of the bracket. An edge
+        that cannot be bracketed within a quarter turn is dropped.
+        """
+        ee, mm, kk = np.nonzero(turning[:, :, None] & edge_ok)
+        if ee.size == 0:
+            return edges, edge_ok
+        assert self._edges is not None
+        speed = obs.speed[rows][ee]
+        model = Turn.from_state(
+            r[ee, mm], obs.intruder_velocity[rows][ee, mm], obs.intruder_acceleration[rows][ee, mm]
+        )
+        to_goal = obs.goal[rows][ee] - obs.position[rows][ee]
+        span = np.minimum(np.sqrt(np.sum(to_goal**2, -1)) / speed, self.params.horizon_s)
+        need = ride[ee]
+        out_dir = np.where(kk % 2 == 0, 1.0, -1.0)  # left edges open to the left
+        origin = np.zeros((ee.size, 2))
+
+        def gap(heading: FloatArray) -> FloatArray:
+            vel = speed[:, None] * np.stack([np.cos(heading), np.sin(heading)], -1)
+            res = exact_conflict(origin, vel, model, 1.0, horizon=span)
+            return np.asarray(res.d_min - need)
+
+        warm = self._edges[rows][ee, mm, kk]
+        start = np.where(np.isfinite(warm), warm, edges[ee, mm, kk])
+        f_start = gap(start)
+        clear_start = f_start >= 0.0
+        # bracket: [blocked, clear] ends, searched away from the start
+        blocked = np.where(clear_start, np.nan, start)
+        clear = np.where(clear_start, start, np.nan)
+        step = np.full(ee.size, 0.004)
+        for _ in range(9):  # steps up to ~1 rad away
+            open_ = ~np.isfinite(blocked) | ~np.isfinite(clear)
+            if not open_.any():
+                break
+            probe = start + np.where(clear_start, -out_dir, out_dir) * step
+            f = gap(probe)
+            new_blocked = open_ & ~clear_start & (f < 0.0)
+            blocked = np.where(open_ & clear_start & (f < 0.0), probe, blocked)
+            clear = np.where(open_ & ~clear_start & (f >= 0.0), probe, clear)
+            clear = np.where(open_ & clear_start & (f >= 0.0), probe, clear)
+            blocked = np.where(new_blocked, probe, blocked)
+            step = step * 2.0
+        ok = np.isfinite(blocked) & np.isfinite(clear)
+        lo = np.where(ok, blocked, 0.0)
+        hi = np.where(ok, clear, 0.0)
+        for _ in range(18):
+            mid = 0.5 * (lo + hi)
+            fm = gap(mid)
+            hi = np.where(fm >= 0.0, mid, hi)
+            lo = np.where(fm >= 0.0, lo, mid)
+        # started clear with nothing blocked nearby: the straight edge is conservative
+        keep_start = ~ok & clear_start
+        good = np.where(ok, hi, start)
+        ok = ok | keep_start
+        edges = edges.copy()
+        edge_ok = edge_ok.copy()
+        edges[ee, mm, kk] = good
+        edge_ok[ee, mm, kk] = ok
+        self._edges[rows[ee], mm, kk] = np.where(ok, good, np.nan)
+        return edges, edge_ok
