@@ -155,9 +155,9 @@ class NumericalSettings:
     """
 
     nodes: int | None = None
-    node_spacing_s: float = 0.5
+    node_spacing_s: float = 1.0
     min_nodes: int = 40
-    max_nodes: int = 500
+    max_nodes: int = 400
     subpoints: int = 4
     separation_margin_m: float = 0.05
     separation_tolerance_m: float = 0.1
