@@ -5,6 +5,7 @@
 * :func:`plot_separation`, :func:`plot_turn_rate` and
   :func:`plot_intruder_acceleration` - time histories (the last one is the
   paper's Fig. 10, drawn with the aviation sign: positive = right turn);
+* :func:`plot_overview` - the encounter plane beside its time histories;
 * :func:`animate_encounter` - an animated GIF.
 
 Every function takes :class:`Trace` objects (plain arrays) and returns a
@@ -14,6 +15,7 @@ Every function takes :class:`Trace` objects (plain arrays) and returns a
 from uavoid.plot._common import save_figure
 from uavoid.plot.animate import animate_encounter
 from uavoid.plot.encounter import plot_encounter
+from uavoid.plot.overview import plot_overview
 from uavoid.plot.timeseries import plot_intruder_acceleration, plot_separation, plot_turn_rate
 from uavoid.plot.trace import Trace
 
@@ -22,6 +24,7 @@ __all__ = [
     "animate_encounter",
     "plot_encounter",
     "plot_intruder_acceleration",
+    "plot_overview",
     "plot_separation",
     "plot_turn_rate",
     "save_figure",

@@ -15,7 +15,7 @@ from PIL import Image
 
 from uavoid.errors import InputError
 from uavoid.plot._common import INTRUDER_COLOR, OPTIMAL_COLOR, check_unit, law_color, length
-from uavoid.plot.encounter import _figure_size, _intruder_names, _legend, _view
+from uavoid.plot.encounter import _figure_size, _intruder_names, _legend, _ticks, _view
 from uavoid.plot.trace import Trace
 
 __all__ = ["animate_encounter", "frame_times"]
@@ -123,6 +123,7 @@ def animate_encounter(
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal", adjustable="box")
+    _ticks(ax, hi - lo)
     ax.set_xlabel(f"east [{length_label(unit)}]")
     ax.set_ylabel(f"north [{length_label(unit)}]")
     ax.grid(True, lw=0.4, alpha=0.5)

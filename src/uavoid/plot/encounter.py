@@ -8,6 +8,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
+from matplotlib.ticker import MaxNLocator
 from numpy.typing import ArrayLike
 
 from uavoid.errors import InputError
@@ -67,6 +68,7 @@ def plot_encounter(
     optimal_label: str = "minimum-time reference",
     title: str | None = None,
     ax: Axes | None = None,
+    legend: str = "right",
 ) -> Figure:
     """Draw one encounter in the horizontal plane.
 
@@ -95,6 +97,8 @@ def plot_encounter(
     title : str, optional
     ax : matplotlib Axes, optional
         Draw into these axes instead of a new figure.
+    legend : {"right", "below"}
+        Where the legend goes, outside the axes either way.
 
     Returns
     -------
@@ -116,6 +120,8 @@ def plot_encounter(
     items = [traces] if isinstance(traces, Trace) else list(traces)
     if not items:
         raise InputError("nothing to plot", field="traces")
+    if legend not in ("right", "below"):
+        raise InputError("must be 'right' or 'below'", field="legend", value=legend)
     if not (np.isfinite(safety_radius) and safety_radius > 0):
         raise InputError("must be positive", field="safety_radius", value=safety_radius)
 
@@ -160,7 +166,10 @@ def plot_encounter(
                 lw=1.3,
                 label=f"{names[k]} path",
             )
-            ax.plot(ip[0, 0], ip[0, 1], marker=">", color=INTRUDER_COLOR, ms=7, ls="none")
+            ax.plot(
+                ip[0, 0], ip[0, 1], marker="o", mfc="white", color=INTRUDER_COLOR, ms=6, ls="none"
+            )
+            _arrow(ax, ip, INTRUDER_COLOR)
         else:
             ax.add_patch(
                 Circle(
@@ -211,31 +220,59 @@ def plot_encounter(
         ax.plot(s[0], s[1], marker="s", color="black", ms=7, ls="none", label="start")
     if goal is not None:
         g = length(np.asarray(goal, dtype=float), unit)
-        ax.plot(g[0], g[1], marker="*", color="gold", mec="black", ms=13, ls="none", label="goal")
+        ax.plot(
+            g[0], g[1], marker="*", color="gold", mec="black", ms=13, ls="none", label="goal point"
+        )
     ax.plot([], [], marker="o", color="grey", ms=5, ls="none", label="ownship at closest approach")
 
     lo_u, hi_u = length(lo, unit), length(hi, unit)
     ax.set_xlim(lo_u[0], hi_u[0])
     ax.set_ylim(lo_u[1], hi_u[1])
     ax.set_aspect("equal", adjustable="box")
+    _ticks(ax, hi_u - lo_u)
     ax.set_xlabel(f"east [{length_label(unit)}]")
     ax.set_ylabel(f"north [{length_label(unit)}]")
     ax.grid(True, lw=0.4, alpha=0.5)
     if title:
         ax.set_title(title)
-    _legend(ax, [tr.label for tr in items])
+    _legend(ax, [tr.label for tr in items], legend)
     return fig
 
 
-def _legend(ax: Axes, first: Sequence[str]) -> None:
-    """A legend outside the axes, at the right, with the ownship paths listed first."""
+def _arrow(ax: Axes, path: np.ndarray, color: str) -> None:
+    """An arrowhead on ``path`` (K, 2) a tenth of the way along it, pointing forward."""
+    step = np.hypot(*np.diff(path, axis=0).T)
+    if step.size == 0 or step.sum() <= 0:
+        return
+    along = np.concatenate([[0.0], np.cumsum(step)])
+    i = int(np.searchsorted(along, 0.1 * along[-1]))
+    i = min(max(i, 1), path.shape[0] - 1)
+    ax.annotate(
+        "",
+        xy=(float(path[i, 0]), float(path[i, 1])),
+        xytext=(float(path[i - 1, 0]), float(path[i - 1, 1])),
+        arrowprops={"arrowstyle": "-|>", "color": color, "lw": 1.2, "mutation_scale": 14},
+    )
+
+
+def _ticks(ax: Axes, extent: np.ndarray) -> None:
+    """Fewer ticks along the shorter side of an equal-aspect view, so labels do not collide."""
+    ratio = float(extent[0] / extent[1])
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=int(np.clip(round(6 * ratio), 3, 8))))
+    ax.yaxis.set_major_locator(MaxNLocator(nbins=int(np.clip(round(6 / ratio), 3, 8))))
+
+
+def _legend(ax: Axes, first: Sequence[str], where: str = "right") -> None:
+    """A legend outside the axes (right or below), with the ownship paths listed first."""
     handles, labels = ax.get_legend_handles_labels()
     order = sorted(range(len(labels)), key=lambda i: (labels[i] not in first, i))
+    right = where == "right"
     ax.legend(
         [handles[i] for i in order],
         [labels[i] for i in order],
-        loc="upper left",
-        bbox_to_anchor=(1.02, 1.0),
+        loc="upper left" if right else "upper center",
+        bbox_to_anchor=(1.02, 1.0) if right else (0.5, -0.09),
+        ncol=1 if right else 2,
         fontsize=8,
         frameon=False,
     )

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike
 
@@ -34,6 +35,14 @@ def _items(traces: Sequence[Trace] | Trace) -> list[Trace]:
     return items
 
 
+def _target(ax: Axes | None, width: float, height: float) -> tuple[Figure, Axes]:
+    """The given axes and their figure, or a new figure with one axes."""
+    if ax is not None:
+        return ax.get_figure(), ax  # type: ignore[return-value]
+    fig = new_figure(width, height)
+    return fig, fig.add_subplot()
+
+
 def plot_separation(
     traces: Sequence[Trace] | Trace,
     *,
@@ -41,6 +50,7 @@ def plot_separation(
     unit: str = "m",
     intruder_names: Sequence[str] | None = None,
     title: str | None = None,
+    ax: Axes | None = None,
 ) -> Figure:
     """Distance to each intruder against time, with the safety radius Rp marked.
 
@@ -57,6 +67,8 @@ def plot_separation(
         Length unit of the vertical axis.
     intruder_names : sequence of str, optional
     title : str, optional
+    ax : matplotlib Axes, optional
+        Draw into these axes instead of a new figure.
 
     Returns
     -------
@@ -70,8 +82,7 @@ def plot_separation(
     """
     check_unit(unit)
     items = _items(traces)
-    fig = new_figure(8.0, 4.2)
-    ax = fig.add_subplot()
+    fig, ax = _target(ax, 8.0, 4.2)
     m = max(tr.n_intruders for tr in items)
     names = list(intruder_names) if intruder_names and len(intruder_names) == m else None
     names = names or [f"intruder {k + 1}" for k in range(m)]
@@ -110,6 +121,7 @@ def plot_turn_rate(
     *,
     max_turn_rate: float,
     title: str | None = None,
+    axes: Sequence[Axes] | None = None,
 ) -> Figure:
     """Turn-rate command u against time in deg/s, with the limit +-C marked.
 
@@ -124,6 +136,8 @@ def plot_turn_rate(
     max_turn_rate : float
         C, rad/s.
     title : str, optional
+    axes : sequence of matplotlib Axes, optional
+        One per trace, to draw into instead of a new figure.
 
     Returns
     -------
@@ -141,18 +155,24 @@ def plot_turn_rate(
             raise InputError("the trace has no turn rate", field="turn_rate", value=tr.label)
         rates.append(tr.turn_rate)
     n = len(items)
-    fig = new_figure(8.0, 1.2 + 1.7 * n)
-    axes = fig.subplots(n, 1, sharex=True, sharey=True, squeeze=False)[:, 0]
+    if axes is None:
+        fig = new_figure(8.0, 1.2 + 1.7 * n)
+        axes = list(fig.subplots(n, 1, sharex=True, sharey=True, squeeze=False)[:, 0])
+    elif len(axes) != n:
+        raise InputError(f"expected {n} axes, one per trace", field="axes", value=len(axes))
+    else:
+        fig = axes[0].get_figure()  # type: ignore[assignment]
     c = max_turn_rate / DEG
+    t_end = max(tr.t[-1] for tr in items)
     for j, (ax, tr, u) in enumerate(zip(axes, items, rates, strict=True)):
         ax.plot(tr.t, u / DEG, color=law_color(j), lw=1.0, drawstyle="steps-post")
         for s in (1.0, -1.0):
             ax.axhline(s * c, color="grey", lw=1.0, ls="--")
         ax.set_ylim(-1.25 * c, 1.25 * c)
+        ax.set_xlim(0.0, t_end)
         ax.set_title(tr.label, loc="left", fontsize=9)
         ax.set_ylabel("u [deg/s]")
         ax.grid(True, lw=0.4, alpha=0.5)
-    axes[0].set_xlim(0.0, max(tr.t[-1] for tr in items))
     axes[-1].set_xlabel(f"time [s]    (u > 0: left turn; dashed: ±C = ±{c:.3g} deg/s)")
     if title:
         fig.suptitle(title)
@@ -166,6 +186,7 @@ def plot_intruder_acceleration(
     unit: str = "m",
     intruder_names: Sequence[str] | None = None,
     title: str | None = None,
+    ax: Axes | None = None,
 ) -> Figure:
     """The intruders' lateral acceleration against time (the paper's Fig. 10).
 
@@ -180,6 +201,8 @@ def plot_intruder_acceleration(
         Display length unit; the axis is in ft/s^2 for "ft", else m/s^2.
     intruder_names : sequence of str, optional
     title : str, optional
+    ax : matplotlib Axes, optional
+        Draw into these axes instead of a new figure.
 
     Returns
     -------
@@ -207,8 +230,7 @@ def plot_intruder_acceleration(
     m = right.shape[1]
     names = list(intruder_names) if intruder_names and len(intruder_names) == m else None
     names = names or [f"intruder {k + 1}" for k in range(m)]
-    fig = new_figure(8.0, 3.6)
-    ax = fig.add_subplot()
+    fig, ax = _target(ax, 8.0, 3.6)
     for k in range(m):
         ax.plot(
             tt,

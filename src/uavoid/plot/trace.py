@@ -7,6 +7,7 @@ SI units and the library's frame. It is built from plain arrays.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -119,3 +120,32 @@ class Trace:
         if self.n_intruders == 0:
             return np.zeros(0, dtype=np.intp)
         return np.asarray(np.argmin(self.separation, axis=0), dtype=np.intp)
+
+    @classmethod
+    def from_result(cls, result: Any, label: str | None = None) -> Trace:
+        """The trace of one simulated encounter.
+
+        Parameters
+        ----------
+        result : uavoid.sim.SimulationResult
+            One encounter's run with its time histories (``result[e]`` of a
+            batch): ``t``, ``x``, ``y``, ``u``, ``intruder_x``, ``intruder_y``.
+        label : str, optional
+            Legend label (default: the run's law).
+
+        Raises
+        ------
+        InputError
+            If the run kept no time histories.
+        """
+        if not getattr(result, "recorded", True) or len(result.t) == 0:
+            raise InputError("the run kept no time histories", field="record")
+        ix = np.asarray(result.intruder_x, dtype=float)
+        iy = np.asarray(result.intruder_y, dtype=float)
+        return cls(
+            str(label if label is not None else result.law),
+            result.t,
+            np.stack([result.x, result.y], axis=-1),
+            np.stack([ix, iy], axis=-1),
+            result.u,
+        )

@@ -1,0 +1,172 @@
+"""``uavoid run SCENARIO``: fly one scenario under one guidance law.
+
+Prints a one-screen summary of the metrics and, on request, writes them as
+JSON (``--json``), the time histories as CSV (``--csv``, the simulator's
+format: a header row, a units row, then data), a figure (``--plot``: the
+encounter plane beside separation and u against time) and an animated GIF
+(``--animate``). Quantities may carry units (``--dt "0.05 s"``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from uavoid.errors import InputError
+from uavoid.units import DEG, parse_quantity, to_unit
+
+__all__ = ["DEFAULT_LAW", "format_summary", "register", "run"]
+
+DEFAULT_LAW = "paper"
+"""The law ``uavoid run`` and ``uavoid paper``'s docs use when none is given."""
+
+_UNIT_LABEL = {"m": "m", "ft": "ft", "nmi": "NM"}
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``run`` sub-command."""
+    p = subparsers.add_parser(
+        "run",
+        help="fly one scenario under a guidance law and summarise it",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("scenario", metavar="SCENARIO_OR_ID", help="a built-in id or a .toml file")
+    p.add_argument("--law", default=DEFAULT_LAW, help=f"guidance law (default {DEFAULT_LAW})")
+    p.add_argument("--dt", help='step, with a unit ("0.05 s"); default: the scenario\'s')
+    p.add_argument("--plot", metavar="FILE", help="write a figure (PNG, SVG, PDF by suffix)")
+    p.add_argument("--json", metavar="FILE", help="write the metrics as JSON")
+    p.add_argument("--csv", metavar="FILE", help="write the time histories as CSV")
+    p.add_argument("--animate", metavar="FILE.gif", help="write an animated GIF")
+    p.set_defaults(func=run)
+
+
+def _length(value_m: float | None, unit: str) -> str:
+    if value_m is None or not math.isfinite(value_m):
+        return "-"
+    v = float(to_unit(value_m, unit))
+    return f"{v:.4g} {_UNIT_LABEL[unit]}" if unit == "nmi" else f"{v:.0f} {_UNIT_LABEL[unit]}"
+
+
+def format_summary(metrics: dict[str, Any], *, unit: str, safety_radius: float, dt: float) -> str:
+    """The one-screen summary of a run's metrics (lengths in ``unit``).
+
+    Examples
+    --------
+    >>> m = {"scenario": "s", "law": "paper", "arrived": True, "arrival_time_s": 181.0,
+    ...      "path_length_m": 18520.0, "min_separation_m": 1900.0, "min_separation_ratio": 1.04,
+    ...      "time_in_violation_s": 0.0, "turn_rate_sign_changes": 3,
+    ...      "turn_rate_total_variation": 0.2, "decision_time_median_us": 12.0}
+    >>> print(format_summary(m, unit="m", safety_radius=1828.8, dt=0.1).splitlines()[3])
+    arrival time          181.00 s
+    """
+
+    def num(key: str, fmt: str, suffix: str = "") -> str:
+        v = metrics.get(key)
+        return "-" if v is None else f"{format(v, fmt)}{suffix}"
+
+    ratio = metrics.get("min_separation_ratio")
+    verdict = "" if ratio is None else ("  (kept)" if ratio >= 1.0 else "  (LOST)")
+    tv = metrics.get("turn_rate_total_variation")
+    lines = [
+        ("scenario", str(metrics["scenario"])),
+        ("law", f"{metrics['law']}   (dt = {dt:g} s)"),
+        ("arrived", "yes" if metrics["arrived"] else "NO"),
+        ("arrival time", num("arrival_time_s", ".2f", " s") if metrics["arrived"] else "-"),
+        ("path length", _length(metrics.get("path_length_m"), unit)),
+        (
+            "min separation",
+            f"{_length(metrics.get('min_separation_m'), unit)} = "
+            f"{num('min_separation_ratio', '.3f')} Rp  (Rp = {_length(safety_radius, unit)})"
+            f"{verdict}",
+        ),
+        ("time in violation", num("time_in_violation_s", ".2f", " s")),
+        ("u sign changes", num("turn_rate_sign_changes", "d")),
+        ("u total variation", "-" if tv is None else f"{tv / DEG:.1f} deg/s"),
+        ("decision time", num("decision_time_median_us", ".1f", " us (median per step)")),
+    ]
+    return "\n".join(f"{k:<21} {v}" for k, v in lines)
+
+
+def _out(path: str | None, option: str) -> Path | None:
+    if path is None:
+        return None
+    p = Path(path)
+    if not p.parent.is_dir():
+        raise InputError("no such directory", field=option, value=path)
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``uavoid run``; returns the exit status."""
+    from uavoid.guidance import make_law
+    from uavoid.io.scenario_file import load_scenario
+    from uavoid.plot import Trace
+    from uavoid.sim import simulate
+    from uavoid.study.paper import load_builtin_laws
+
+    dt = None if args.dt is None else parse_quantity(args.dt, "time", field="--dt")
+    if dt is not None and dt <= 0:
+        raise InputError("must be positive", field="--dt", value=args.dt)
+    outs = {k: _out(getattr(args, k), f"--{k}") for k in ("plot", "json", "csv", "animate")}
+    if outs["animate"] is not None and outs["animate"].suffix.lower() != ".gif":
+        raise InputError("the animation is a GIF: use a .gif name", field="--animate",
+                         value=args.animate)  # fmt: skip
+    scenario = load_scenario(args.scenario)
+    load_builtin_laws()
+    law = make_law(args.law)
+    result = simulate(scenario, law, dt=dt).single()
+    metrics = result.metrics()
+    unit = scenario.display_units
+    print(format_summary(metrics, unit=unit, safety_radius=scenario.safety_radius,
+                         dt=result.dt))  # fmt: skip
+
+    if outs["json"] is not None:
+        outs["json"].write_text(json.dumps(metrics, indent=2) + "\n")
+    if outs["csv"] is not None:
+        result.to_csv(outs["csv"], length_unit=unit)
+    if outs["plot"] is not None or outs["animate"] is not None:
+        trace = Trace.from_result(result, label=args.law)
+        names = [i.name for i in scenario.intruders]
+        common: dict[str, Any] = {
+            "safety_radius": scenario.safety_radius,
+            "start": scenario.position,
+            "goal": scenario.goal,
+            "unit": unit,
+            "intruder_names": names,
+        }
+        title = f"{scenario.name}: law {args.law}"
+        if outs["plot"] is not None:
+            _plot(outs["plot"], trace, scenario, common, title)
+        if outs["animate"] is not None:
+            from uavoid.plot import animate_encounter
+
+            animate_encounter(trace, outs["animate"], title=title, **common)
+    for key, path in outs.items():
+        if path is not None:
+            sys.stderr.write(f"wrote {path} ({key})\n")
+    return 0
+
+
+def _plot(path: Path, trace: Any, scenario: Any, common: dict[str, Any], title: str) -> None:
+    import numpy as np
+
+    from uavoid.plot import plot_overview, save_figure
+
+    accel = None
+    if scenario.intruders:
+        a = np.asarray(scenario.traffic.lateral_acceleration(trace.t[:, None]), dtype=float)
+        if np.ptp(a, axis=0).max() > 1e-9:
+            accel = (trace.t, a)
+    fig = plot_overview(
+        trace,
+        max_turn_rate=scenario.max_turn_rate,
+        intruder_acceleration=accel,
+        title=title,
+        **common,
+    )
+    save_figure(fig, path)
