@@ -21,8 +21,8 @@ from uavoid.units import DEG, parse_quantity, to_unit
 
 __all__ = ["DEFAULT_LAW", "format_summary", "register", "run"]
 
-DEFAULT_LAW = "paper"
-"""The law ``uavoid run`` and ``uavoid paper``'s docs use when none is given."""
+DEFAULT_LAW = "near-optimal"
+"""The law ``uavoid run`` flies when ``--law`` is not given."""
 
 _UNIT_LABEL = {"m": "m", "ft": "ft", "nmi": "NM"}
 
