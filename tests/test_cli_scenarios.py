@@ -1,0 +1,54 @@
+"""``uavoid scenarios``: the list, a summary, --show, errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from uavoid.cli import main
+from uavoid.io.scenario_file import builtin_path, load_scenario_text
+from uavoid.scenarios import PAPER_SCENARIOS
+
+
+def test_list(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["scenarios"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in lines[: len(PAPER_SCENARIOS)]] == list(PAPER_SCENARIOS)
+    kinds = {line.split()[0]: line for line in lines}
+    assert "3 static" in kinds["paper-static-multi"]
+    assert " cosine-turn " in kinds["paper-cosine"]
+    assert "Paper case 2 (head-on)" in kinds["paper-head-on"]
+
+
+def test_summary(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["scenarios", "paper-turning"]) == 0
+    out = capsys.readouterr().out
+    assert "Rp = 6000 ft" in out
+    assert "intruder: turn, start (-26430, 17590) ft, course 38.35 deg, 337 ft/s" in out
+
+
+def test_show_prints_the_toml(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["scenarios", "paper-head-on", "--show"]) == 0
+    out = capsys.readouterr().out
+    assert out == builtin_path("paper-head-on").read_text()
+    assert load_scenario_text(out).name == "paper-head-on"
+
+
+def test_a_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "mine.toml"
+    path.write_text(builtin_path("paper-crossing").read_text().replace('"ft"', '"nmi"', 1))
+    assert main(["scenarios", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert str(path) in out and "kt" in out and "nmi" in out
+
+
+def test_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["scenarios", "no-such-id"]) == 2
+    assert "built-in" in capsys.readouterr().err
+    bad = tmp_path / "bad.toml"
+    bad.write_text(builtin_path("paper-crossing").read_text().replace('"0.1 s"', '"-1 s"'))
+    assert main(["scenarios", str(bad), "--show"]) == 2
+    err = capsys.readouterr().err
+    assert f"{bad}:6: simulation.dt = '-1 s'" in err
+    assert main(["scenarios", "--show"]) == 2
