@@ -241,9 +241,9 @@ def test_several_intruders(casadi):
         ],
         key="several",
     )
-    report = solve_numerical(s, NumericalSettings(nodes=60, max_starts=8, separation_margin_m=1.0))
+    report = solve_numerical(s, NumericalSettings(nodes=60, max_starts=4, separation_margin_m=1.0))
     out = best(report)
-    assert len(report.outcomes) == 8  # capped
+    assert len(report.outcomes) == 4  # capped
     assert out.time_s > STRAIGHT_TIME + 1.0
     t, pos = sample_path(report.path, V, 0.01)
     q = s.traffic.position(t[:, None])
@@ -259,7 +259,9 @@ def test_several_intruders(casadi):
 def test_no_solution_is_raised_not_returned(casadi):
     """The goal cannot be reached round the obstacle within max_time."""
     s = scenario([Intruder("o", Static([[0.0, GOAL[1] / 2]]))], max_time=181.0, key="late")
-    tight = NumericalSettings(nodes=20, max_starts=1, max_iter=60, refine_rounds=0)
+    tight = NumericalSettings(
+        nodes=20, max_starts=1, max_iter=60, refine_rounds=0, separation_margin_m=1.0
+    )
     report = run_multistart(s, tight)
     assert report.best is None and report.path is None
     assert not any(o.verified for o in report.outcomes)

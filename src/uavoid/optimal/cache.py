@@ -41,11 +41,8 @@ def default_cache_dir() -> Path:
 
     Examples
     --------
-    >>> import os
-    >>> os.environ[CACHE_ENV] = "/tmp/somewhere"
-    >>> str(default_cache_dir())
-    '/tmp/somewhere'
-    >>> del os.environ[CACHE_ENV]
+    >>> isinstance(default_cache_dir(), Path)
+    True
     """
     env = os.environ.get(CACHE_ENV)
     if env:

@@ -61,7 +61,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -695,8 +695,7 @@ class _IntruderTerm:
             self.kind = "static"
             self.p0 = np.asarray(model.position0[0]) / sc.length
         elif type(model) in (Turn, Straight):
-            m = model
-            assert isinstance(m, Turn)
+            m = cast(Turn, model)
             self.kind = "turn"
             self.p0 = np.asarray(m.position0[0]) / sc.length
             self.psi0 = float(m.heading0[0])
@@ -854,6 +853,25 @@ def _path_of(scenario: Scenario, g: _Guess) -> NumericalPath:
     return simulate_controls(scenario.position, scenario.heading, scenario.speed, t, g.u)
 
 
+def _evaluate(
+    scenario: Scenario, prob: _Problem, w: FloatArray, settings: NumericalSettings
+) -> tuple[_Guess, NumericalPath, Verification | None]:
+    """Unpack, re-simulate and verify a solver's answer (no verification if not finite)."""
+    sol = prob.unpack(w)
+    if not np.all(np.isfinite(w)):
+        empty = np.zeros(0)
+        return sol, NumericalPath(empty, empty, empty, empty, empty), None
+    path = _path_of(scenario, sol)
+    ver = verify_path(
+        scenario,
+        path,
+        dt=settings.verify_dt_s,
+        separation_tolerance_m=settings.separation_tolerance_m,
+        goal_tolerance_m=settings.goal_tolerance_m,
+    )
+    return sol, path, ver
+
+
 def check_feasible_start(scenario: Scenario) -> None:
     """Raise NoSolutionError for a scenario that plainly has no solution.
 
@@ -973,50 +991,32 @@ def run_multistart(
         m = m_auto
         prob = problem(m)
         w, ok, status, iters = prob.solve(prob.pack(guess))
-        sol = prob.unpack(w)
-        path = _path_of(scenario, sol)
-        ver = verify_path(
-            scenario,
-            path,
-            dt=settings.verify_dt_s,
-            separation_tolerance_m=settings.separation_tolerance_m,
-            goal_tolerance_m=settings.goal_tolerance_m,
-        )
+        sol, path, ver = _evaluate(scenario, prob, w, settings)
         rounds = 0
-        while ok and not ver.ok and rounds < settings.refine_rounds:
+        while ok and ver is not None and not ver.ok and rounds < settings.refine_rounds:
             if ver.goal_error_m > settings.goal_tolerance_m:
                 break  # not a separation problem: more sub-points would not help
             rounds += 1
             m *= 2
             prob = problem(m)
-            w0 = prob.pack(sol)
-            w, ok, status, more = prob.solve(w0)
+            w, ok, status, more = prob.solve(prob.pack(sol))
             iters += more
-            sol = prob.unpack(w)
-            path = _path_of(scenario, sol)
-            ver = verify_path(
-                scenario,
-                path,
-                dt=settings.verify_dt_s,
-                separation_tolerance_m=settings.separation_tolerance_m,
-                goal_tolerance_m=settings.goal_tolerance_m,
-            )
-        finite = bool(np.all(np.isfinite(w)))
-        verified = ok and ver.ok and finite
+            sol, path, ver = _evaluate(scenario, prob, w, settings)
+        verified = ok and ver is not None and ver.ok
         outcome = StartOutcome(
             label=guess.label,
             converged=ok,
             verified=verified,
-            time_s=sol.t_final if finite else None,
-            min_separation_m=ver.min_separation_m if finite and scenario.intruders else None,
-            goal_error_m=ver.goal_error_m if finite else None,
+            time_s=sol.t_final if ver is not None else None,
+            min_separation_m=ver.min_separation_m if ver and scenario.intruders else None,
+            goal_error_m=ver.goal_error_m if ver is not None else None,
             iterations=iters,
             solve_time_s=time.perf_counter() - ts,
             status=status,
             subpoints=m,
         )
         outcomes.append(outcome)
-        if verified and (best is None or sol.t_final < best[0]):
+        if verified and ver is not None and (best is None or sol.t_final < best[0]):
             best = (sol.t_final, index, path, ver)
         if progress is not None:
             progress(index + 1, len(guesses), outcome)
