@@ -118,3 +118,14 @@ def test_bad_arguments(capsys):
     assert err.value.code == 2
     assert main(["optimal", "no-such-scenario"]) == 2
     assert "no-such-scenario" in capsys.readouterr().err
+
+
+@pytest.mark.optimal
+def test_progress_without_tqdm_is_a_line_per_start(two_obstacles, capsys, monkeypatch):
+    pytest.importorskip("casadi")
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    assert main(["optimal", str(two_obstacles), "--nodes", "20", "--no-cache"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].startswith("two-obstacles: solving from ")
+    n = int(err[0].split()[3])
+    assert len(err) == n + 1 and err[-1].startswith(f"two-obstacles: start {n}/{n} ")

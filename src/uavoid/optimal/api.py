@@ -224,14 +224,18 @@ class _Reporter:
         except ImportError:
             self._tqdm = None
 
-    def __call__(self, index: int, total: int, outcome: StartOutcome) -> None:
-        state = "verified" if outcome.verified else "converged" if outcome.converged else "failed"
-        when = f"{outcome.time_s:.3f} s" if outcome.time_s is not None else "-"
-        if self._tqdm is not None:
-            if self.bar is None:
+    def __call__(self, index: int, total: int, outcome: StartOutcome | None) -> None:
+        if outcome is None:
+            if self._tqdm is not None and self.bar is None:
                 self.bar = self._tqdm(
                     total=total, desc=f"{self.label}: starts", unit="start", file=sys.stderr
                 )
+            elif self._tqdm is None:
+                sys.stderr.write(f"{self.label}: solving from {total} starts\n")
+            return
+        state = "verified" if outcome.verified else "converged" if outcome.converged else "failed"
+        when = f"{outcome.time_s:.3f} s" if outcome.time_s is not None else "-"
+        if self.bar is not None:
             self.bar.update(1)
             self.bar.set_postfix_str(f"{outcome.label} {state} {when}")
         else:
@@ -450,7 +454,8 @@ def solve_optimal(
         Cache directory (else ``$UAVOID_CACHE_DIR``, else ``~/.cache/uavoid/optimal``).
     progress : bool or callable
         True shows progress over the starts on stderr (tqdm if installed); a
-        callable is called as ``progress(i, n_starts, outcome)``.
+        callable is called as ``progress(0, n_starts, None)`` first, then
+        ``progress(i, n_starts, outcome)`` after each start.
 
     Returns
     -------

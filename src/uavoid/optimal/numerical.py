@@ -381,8 +381,9 @@ class WarmStart:
     psi: FloatArray
 
 
-ProgressCallback = Callable[[int, int, StartOutcome], None]
-"""Called after each start with (index from 1, number of starts, outcome)."""
+ProgressCallback = Callable[[int, int, StartOutcome | None], None]
+"""Called as ``(0, n_starts, None)`` before the first start, then after each start with
+``(index from 1, n_starts, outcome)``."""
 
 
 # --------------------------------------------------------------------------- geometry (numpy)
@@ -952,7 +953,8 @@ def run_multistart(
     warm_starts : sequence of WarmStart
         Extra initial guesses, solved first (e.g. the exact static optimum).
     progress : callable, optional
-        ``progress(i, n_starts, outcome)`` after each start.
+        ``progress(0, n_starts, None)`` before the first start, then
+        ``progress(i, n_starts, outcome)`` after each start (i from 1).
 
     Returns
     -------
@@ -976,6 +978,8 @@ def run_multistart(
     c = scenario.max_turn_rate
     guesses = [_resample(ws, ws.label, n, c, scenario.max_time) for ws in warm_starts]
     guesses += _generated_guesses(scenario, n, settings)
+    if progress is not None:
+        progress(0, len(guesses), None)
     problems: dict[int, _Problem] = {}
     m_auto = resolve_subpoints(scenario, settings, n)
 
