@@ -68,7 +68,13 @@ def main() -> None:
     )
     args = parser.parse_args()
     max_time = args.steps * 0.1
+    x = np.linspace(0.0, 1.0, 10_000)
+    t0 = time.perf_counter()
+    for _ in range(200):
+        np.sin(x)
+    reference = (time.perf_counter() - t0) / 200 * 1e6
     print(f"goal law, one {args.kind} intruder per encounter, {args.steps} steps of 0.1 s")
+    print(f"(machine reference: np.sin of 10,000 values takes {reference:.0f} us)")
     print(f"{'E':>7} {'enc-steps/s':>13} {'step ms':>9} {'sim ms/step':>12} {'law ms/step':>12}")
     for n in (1, 100, 10_000):
         batch = encounters(n, args.kind)

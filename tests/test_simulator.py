@@ -10,6 +10,8 @@ from typing import ClassVar
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from uavoid.errors import InputError, UavoidError
 from uavoid.guidance.base import SIDE_LEFT, Command, Observation
@@ -17,7 +19,7 @@ from uavoid.io.scenario_file import builtin_ids, load_scenario
 from uavoid.motion import Static, Straight, Turn
 from uavoid.scenario import Intruder, Scenario
 from uavoid.sim import METRIC_KEYS, BatchResult, simulate
-from uavoid.sim.simulator import _Traffic
+from uavoid.sim.simulator import _arc, _closest_to_goal, _inside_fraction, _Traffic
 from uavoid.units import FT
 
 
@@ -357,3 +359,53 @@ def test_merged_traffic_matches_the_motion_models() -> None:
         model = scenarios[e].intruders[m].motion
         for row in range(2):
             np.testing.assert_allclose(flat[row, j], model.position(times[row, j])[0], rtol=1e-13)
+
+
+def test_violation_time_is_the_union_over_intruders() -> None:
+    v, rp, b = 100.0, 500.0, 120.0
+    one = (Intruder("a", Static([b, 4321.0])),)
+    two = (*one, Intruder("b", Static([b, 4321.0 + 300.0])))  # overlapping circles
+    single = simulate(make(speed=v, radius=rp, dt=0.7, intruders=one), "goal").single()
+    double = simulate(make(speed=v, radius=rp, dt=0.7, intruders=two), "goal").single()
+    chord = 2 * np.sqrt(rp**2 - b**2)
+    assert single.time_in_violation_s == pytest.approx(chord / v, rel=1e-9)
+    assert double.time_in_violation_s == pytest.approx((chord + 300.0) / v, rel=1e-9)
+    assert double.intruder_min_separation_m == pytest.approx([b, b], rel=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    gx=st.floats(-300.0, 300.0),
+    gy=st.floats(-300.0, 300.0),
+    psi=st.floats(-np.pi, np.pi),
+    u=st.one_of(st.just(0.0), st.floats(-0.5, 0.5)),
+    h=st.floats(0.05, 5.0),
+)
+def test_closest_approach_to_the_goal_matches_a_scan(
+    gx: float, gy: float, psi: float, u: float, h: float
+) -> None:
+    p, v = np.zeros((1, 2)), np.array([60.0])
+    goal = np.array([[gx, gy]])
+    tau, dmin = _closest_to_goal(p, np.array([psi]), v, np.array([u]), h, goal)
+    scan_t = np.linspace(0.0, h, 20_001)
+    pts = _arc(p, np.array([psi]), v, np.array([u]), scan_t[:, None])[:, 0]
+    scan = np.hypot(*(pts - goal[0]).T)
+    assert 0.0 <= tau[0] <= h
+    assert dmin[0] <= scan.min() + 1e-9
+    assert dmin[0] == pytest.approx(scan.min(), abs=60.0 * h / 20_000)  # the scan's spacing
+    here = _arc(p, np.array([psi]), v, np.array([u]), tau)[0]
+    assert np.hypot(*(here - goal[0])) == pytest.approx(dmin[0], abs=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    r0=st.tuples(st.floats(-900.0, 900.0), st.floats(-900.0, 900.0)),
+    r1=st.tuples(st.floats(-900.0, 900.0), st.floats(-900.0, 900.0)),
+)
+def test_inside_fraction_matches_a_scan(r0: tuple[float, float], r1: tuple[float, float]) -> None:
+    a, b = np.array(r0), np.array(r1)
+    lo, hi = _inside_fraction(a, b, np.array(500.0))
+    s = np.linspace(0.0, 1.0, 100_001)
+    inside = np.hypot(*(a + s[:, None] * (b - a)).T) < 500.0
+    assert 0.0 <= lo <= hi <= 1.0
+    assert hi - lo == pytest.approx(inside.mean(), abs=2e-5)

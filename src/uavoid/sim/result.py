@@ -22,8 +22,10 @@ path_length_m
     ``V * end_time_s`` (the speed is constant).
 min_separation_m, min_separation_ratio
     Smallest ownship-intruder distance over the continuous trajectory, and
-    that over ``Rp`` (inf without intruders). The sampled minimum is refined
-    on the exact motions over the two steps around it.
+    that over ``Rp`` (inf without intruders). Every local minimum of the
+    sampled distance that could beat the smallest sample is refined by a
+    golden-section search on the exact motions over the two steps around it
+    (the distance is taken unimodal within one step).
 time_in_violation_s
     Time during which at least one intruder is closer than ``Rp``. Each step
     is integrated with the relative position moving linearly between its

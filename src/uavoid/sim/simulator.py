@@ -218,10 +218,15 @@ def _closest_to_goal(
     z = u * ratio
     small = np.abs(z) < 1e-4
     atanc = np.where(small, 1.0 - z * z / 3.0, np.arctan(z) / np.where(small, 1.0, z))
-    turning = u != 0.0
-    u_safe = np.where(turning, u, 1.0)
-    tau = np.where(pos, ratio * atanc, np.arctan2(u * wf, den) / u_safe)
-    tau = np.where((tau < 0.0) & turning, tau + 2.0 * np.pi / np.abs(u_safe), tau)
+    tau = ratio * atanc
+    if not pos.all():  # the goal beyond the turn centre: |u w_l| >= V, so u is not small
+        far = ~pos
+        tau[far] = np.arctan2(u[far] * wf[far], den[far]) / u[far]
+    # before the start: the next pass is a full turn later, within the step only if u h > 2 pi
+    whole = np.abs(u) * h > np.pi
+    if whole.any():
+        back = whole & (tau < 0.0)
+        tau[back] += 2.0 * np.pi / np.abs(u[back])
     tau = np.clip(tau, 0.0, h)
     d_tau = np.hypot(*(_arc(p, psi, v, u, tau) - goal).T)
     d_end = np.hypot(*(_arc(p, psi, v, u, h) - goal).T)
@@ -514,6 +519,7 @@ class _Run:
         self.E = n
         self.speed = _readonly([s.speed for s in items])
         self.limit_rate = _readonly([s.max_turn_rate for s in items])
+        self.limit_check = self.limit_rate + 1e-12
         self.goal = _readonly(np.stack([s.goal for s in items]))
         self.tolerance = _readonly([s.goal_tolerance for s in items])
         self.radius = _readonly([s.safety_radius for s in items])
@@ -545,7 +551,7 @@ class _Run:
                     f"guidance law {name!r} returned {label} of shape {arr.shape} at t = {t!r} s "
                     f"for a batch of {self.E} encounters"
                 )
-        ok = np.abs(u) <= self.limit_rate + 1e-12
+        ok = np.abs(u) <= self.limit_check
         if not ok.all():
             bad = np.flatnonzero(~ok & active)
             if bad.size:
@@ -699,8 +705,8 @@ class _Run:
 
             if self.record:
                 cmds["u"].append(u)
-                cmds["conflict"].append(conflict)
-                cmds["side"].append(side)
+                cmds["conflict"].append(conflict.copy())  # the law may reuse its buffers
+                cmds["side"].append(side.copy())
                 for key, value in zip(hist, (t_end, p, psi, ip, d), strict=True):
                     hist[key].append(value)
 
