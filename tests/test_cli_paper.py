@@ -64,6 +64,14 @@ def test_progress_on_stderr(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert "simulating" in cap.err and "report.md" in cap.err
 
 
+def test_bad_out_dir_fails_at_once(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert main(["paper", "--out", str(blocker / "sub"), "--no-optimal"]) == 2
+    err = capsys.readouterr().err
+    assert "--out" in err and "simulating" not in err
+
+
 @pytest.mark.parametrize(
     ("extra", "needle"),
     [

@@ -81,12 +81,14 @@ def _command(args: argparse.Namespace) -> str:
 def run(args: argparse.Namespace) -> int:
     """Run ``uavoid paper``; returns the exit status."""
     from uavoid.study import run_study, write_study
+    from uavoid.study.report import prepare_out_dir
 
     laws = None if args.laws is None else _names(args.laws, "--laws")
     scenarios = None if args.scenarios is None else _names(args.scenarios, "--scenarios")
     dt = None if args.dt is None else parse_quantity(args.dt, "time", field="--dt")
     if dt is not None and dt <= 0:
         raise InputError("must be positive", field="--dt", value=args.dt)
+    prepare_out_dir(args.out)  # fail now, not after minutes of work
     study = run_study(scenarios, laws, dt=dt, optimal=not args.no_optimal, progress=_say)
     files = write_study(study, args.out, command=_command(args), progress=_say)
     _say(f"wrote {files.report}")

@@ -187,7 +187,9 @@ def plot_encounter(
 
     if ref is not None:
         r = length(ref, unit)
-        ax.plot(r[:, 0], r[:, 1], color=OPTIMAL_COLOR, ls="--", lw=1.4, label=optimal_label)
+        ax.plot(
+            r[:, 0], r[:, 1], color=OPTIMAL_COLOR, ls="--", lw=1.4, label=optimal_label, zorder=3
+        )
 
     for j, tr in enumerate(items):
         col = law_color(j)

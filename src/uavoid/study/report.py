@@ -21,7 +21,14 @@ from uavoid.errors import InputError
 from uavoid.study.paper import METRIC_KEYS, OPTIMAL_KEYS, CaseResult, StudyResult
 from uavoid.units import DEG, to_unit
 
-__all__ = ["StudyFiles", "assessment", "render_report", "results_table", "write_study"]
+__all__ = [
+    "StudyFiles",
+    "assessment",
+    "prepare_out_dir",
+    "render_report",
+    "results_table",
+    "write_study",
+]
 
 _UNIT_LABEL = {"m": "m", "ft": "ft", "nmi": "NM"}
 _CHATTER = 10
@@ -492,6 +499,26 @@ def render_report(
     return "\n".join(parts).rstrip() + "\n"
 
 
+def prepare_out_dir(out_dir: str | Path) -> Path:
+    """Create ``out_dir`` and its ``figures/`` (as needed) and return it.
+
+    Call it before a long study so that a bad directory fails at once.
+
+    Raises
+    ------
+    InputError
+        If the directory cannot be created (a file is in the way, permissions).
+    """
+    out = Path(out_dir)
+    try:
+        (out / "figures").mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise InputError(
+            f"cannot create the directory: {err.strerror}", field="--out", value=str(out)
+        ) from None
+    return out
+
+
 def write_study(
     study: StudyResult,
     out_dir: str | Path,
@@ -508,14 +535,8 @@ def write_study(
     InputError
         If the directory cannot be created.
     """
-    out = Path(out_dir)
+    out = prepare_out_dir(out_dir)
     fig_dir = out / "figures"
-    try:
-        fig_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise InputError(
-            f"cannot create the directory: {err.strerror}", field="out", value=str(out)
-        ) from None
     figures = {}
     for case in study.cases:
         if progress:
