@@ -146,3 +146,21 @@ def test_write_study(tmp_path: Path, study: StudyResult) -> None:
         assert (files.out_dir / link).stat().st_size > 1000
     assert "no verified solution" in text  # why the optimum is missing
     assert render_report(study).count("| paper-head-on | `paper` |") == 1
+
+
+def test_grazes_are_told_apart_and_never_read_1000(study: StudyResult) -> None:
+    graze = StudyResult(
+        tuple(
+            CaseResult(c.scenario_id, c.scenario, c.traces,
+                       {k: {**v, "min_separation_ratio": 0.99962,
+                            "min_separation_m": 0.99962 * 6000 * FT, "time_in_violation_s": 0.4}
+                        for k, v in c.metrics.items()},
+                       c.optimal)
+            for c in study.cases
+        ),
+        study.laws, None, True,
+    )  # fmt: skip
+    text = assessment(graze, "paper")
+    assert "only grazed" in text and "cut deep" not in text and "2.3 ft" in text
+    table = results_table(graze)
+    assert "**0.9996**" in table and "1.000" not in table

@@ -25,6 +25,7 @@ __all__ = [
     "StudyFiles",
     "assessment",
     "prepare_out_dir",
+    "ratio_text",
     "render_report",
     "results_table",
     "write_study",
@@ -34,7 +35,11 @@ _UNIT_LABEL = {"m": "m", "ft": "ft", "nmi": "NM"}
 _CHATTER = 10
 """More sign changes of u than this per encounter is called chattering."""
 _NEAR = 5.0
-"""Within this many percent of the minimum time is called near-optimal."""
+"""More than this many percent over the minimum time is called slow."""
+_CLOSE = 1.0
+"""Within this many percent of the minimum time is called close to it."""
+_GRAZE = 0.99
+"""A loss of separation with a closest approach at or above this fraction of Rp is a graze."""
 
 
 @dataclass(frozen=True)
@@ -186,7 +191,7 @@ def results_table(study: StudyResult) -> str:
                 "–" if pct is None else f"{pct:+.2f} %",
             ]
         ratio = _clean(row["min_separation_ratio"])
-        sep_ratio = "–" if ratio is None else f"{ratio:.3f}"
+        sep_ratio = "–" if ratio is None else ratio_text(float(ratio))
         if ratio is not None and ratio < 1.0:
             sep_ratio = f"**{sep_ratio}**"
         tv = _clean(row["turn_rate_total_variation"])
@@ -211,9 +216,11 @@ def _to(value: Any, unit: str) -> float | None:
 # -------------------------------------------------------------------- prose
 
 
-def _fmt_len(value_m: float, unit: str) -> str:
+def _fmt_len(value_m: float, unit: str, decimals: int = 0) -> str:
     v = float(to_unit(value_m, unit))
-    return f"{v:.3g} {_UNIT_LABEL[unit]}" if unit == "nmi" else f"{v:.0f} {_UNIT_LABEL[unit]}"
+    if unit == "nmi":
+        return f"{v:.3g} {_UNIT_LABEL[unit]}"
+    return f"{v:.{decimals}f} {_UNIT_LABEL[unit]}"
 
 
 def _names(items: Sequence[str]) -> str:
@@ -221,6 +228,21 @@ def _names(items: Sequence[str]) -> str:
     if len(items) <= 1:
         return "".join(items)
     return ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def ratio_text(ratio: float) -> str:
+    """A separation ratio for display, rounded DOWN below 1 so a loss never reads 1.000.
+
+    Examples
+    --------
+    >>> ratio_text(0.99962), ratio_text(0.9321), ratio_text(1.0006)
+    ('0.9996', '0.932', '1.001')
+    """
+    if ratio >= 1.0:
+        return f"{ratio:.3f}"
+    digits = 4 if ratio >= _GRAZE else 3
+    scale = 10**digits
+    return f"{math.floor(ratio * scale + 1e-9) / scale:.{digits}f}"
 
 
 def _plural(n: int, word: str, count: bool = False) -> str:
@@ -261,30 +283,53 @@ def assessment(study: StudyResult, law: str = "paper") -> str:
         bad.append(f"it failed to arrive in {_plural(len(missed), 'scenario', True)}")
 
     sep = [r for r in rows if _clean(r["min_separation_ratio"]) is not None]
-    lost = [r for r in sep if float(r["min_separation_ratio"]) < 1.0]
-    if sep:
-        if not lost:
-            worst = min(sep, key=lambda r: float(r["min_separation_ratio"]))
-            out.append(
-                f"It kept the safety radius Rp everywhere: its closest approach was "
-                f"{float(worst['min_separation_ratio']):.3f} Rp at worst ({worst['scenario']})."
-            )
-            good.append("it never entered a safety circle")
-        else:
+    ratio = {str(r["scenario"]): float(r["min_separation_ratio"]) for r in sep}
+    lost = sorted((r for r in sep if ratio[str(r["scenario"])] < 1.0),
+                  key=lambda r: ratio[str(r["scenario"])])  # fmt: skip
+    if sep and not lost:
+        worst = min(sep, key=lambda r: ratio[str(r["scenario"])])
+        out.append(
+            f"It kept the safety radius Rp everywhere: its closest approach was "
+            f"{ratio_text(ratio[str(worst['scenario'])])} Rp at worst ({worst['scenario']})."
+        )
+        good.append("it never entered a safety circle")
+    elif lost:
+        deep = [r for r in lost if ratio[str(r["scenario"])] < _GRAZE]
+        graze = [r for r in lost if ratio[str(r["scenario"])] >= _GRAZE]
+        of = f"all {len(sep)}" if len(lost) == len(sep) > 1 else f"{len(lost)} of {len(sep)}"
+        out.append(f"It lost separation in {of} {_plural(len(sep), 'scenario')}.")
+        if deep:
             parts = [
-                f"{r['scenario']} ({float(r['min_separation_ratio']):.3f} Rp = "
+                f"{r['scenario']} ({ratio_text(ratio[str(r['scenario'])])} Rp = "
                 f"{_fmt_len(float(r['min_separation_m']), unit)}, "
                 f"{float(r['time_in_violation_s'] or 0.0):.1f} s inside)"
-                for r in sorted(lost, key=lambda r: float(r["min_separation_ratio"]))
+                for r in deep
             ]
-            out.append(
-                f"It lost separation in {len(lost)} of {len(sep)} "
-                f"{_plural(len(sep), 'scenario')}: {', '.join(parts)}."
+            out.append(f"It cut deep into the circle in {', '.join(parts)}.")
+            bad.append(
+                f"it cut deep into a safety circle in {_plural(len(deep), 'scenario', True)} "
+                f"(down to {ratio_text(ratio[str(deep[0]['scenario'])])} Rp)"
             )
-            kept = [str(r["scenario"]) for r in sep if r not in lost]
-            if kept:
-                out.append(f"It kept Rp in {_names(kept)}.")
-            bad.append(f"it entered a safety circle in {_plural(len(lost), 'scenario', True)}")
+        if graze:
+            # depth inside the circle: Rp - d = d (1 / ratio - 1)
+            depths = [
+                float(r["min_separation_m"]) * (1.0 / ratio[str(r["scenario"])] - 1.0)
+                for r in graze
+            ]
+            t_in = max(float(r["time_in_violation_s"] or 0.0) for r in graze)
+            out.append(
+                f"In {_names([str(r['scenario']) for r in graze])} it only grazed the circle, "
+                f"{_fmt_len(min(depths), unit, 1)} to {_fmt_len(max(depths), unit, 1)} inside "
+                f"for at most {t_in:.1f} s, as it rides the tangent with the command held "
+                "over each step."
+            )
+            more = " more" if deep else ""
+            bad.append(
+                f"it grazed the circle in {len(graze)}{more} {_plural(len(graze), 'scenario')}"
+            )
+        kept = [str(r["scenario"]) for r in sep if ratio[str(r["scenario"])] >= 1.0]
+        if kept:
+            out.append(f"It kept Rp in {_names(kept)}.")
 
     pcts = [
         (str(r["scenario"]), float(r["time_over_optimal_pct"]))
@@ -305,16 +350,24 @@ def assessment(study: StudyResult, law: str = "paper") -> str:
                 f"{lo[1]:+.2f} % ({lo[0]}) to {hi[1]:+.2f} % ({hi[0]}) over it, "
                 f"{mean:+.2f} % on average."
             )
-        if any(p < -0.01 for _, p in pcts):
-            out.append(
-                "A negative excess means the law arrived sooner than the reference, which "
-                "is possible only where it cut into the safety circle (the reference may not) "
-                "or where the goal tolerance lets it stop short of the goal point."
+        for s_name, p in pcts:
+            if p >= -0.01:
+                continue
+            why = (
+                f"by cutting into the circle ({ratio_text(ratio[s_name])} Rp there), "
+                "which the reference may not"
+                if ratio.get(s_name, 1.0) < 1.0
+                else "because the goal tolerance let it stop short of the goal point"
             )
-        if hi[1] <= _NEAR:
-            good.append(f"its arrival times were within {_NEAR:g} % of the minimum time")
-        else:
-            slow = [s for s, p in pcts if p > _NEAR]
+            out.append(f"In {s_name} it arrived {-p:.2f} % before the reference, {why}.")
+        near = [s_name for s_name, p in pcts if p <= _CLOSE]
+        if near:
+            good.append(
+                f"its arrival was within {_CLOSE:g} % of the minimum time in {len(near)} of "
+                f"{len(pcts)} scenarios ({_names(near)})"
+            )
+        slow = [s_name for s_name, p in pcts if p > _NEAR]
+        if slow:
             bad.append(f"it was more than {_NEAR:g} % slower than the optimum in {_names(slow)}")
     elif study.optimal_requested:
         out.append("The minimum time is not known for any scenario, so no excess is given.")
@@ -368,6 +421,13 @@ def assessment(study: StudyResult, law: str = "paper") -> str:
         ]
         if opcts:
             sentence += f", {statistics.fmean(opcts):+.2f} % over the optimum on average"
+        odts = [
+            float(r["decision_time_median_us"])
+            for r in orow.values()
+            if _clean(r["decision_time_median_us"]) is not None
+        ]
+        if odts:
+            sentence += f", {statistics.median(odts):.0f} µs per decision"
         out.append(sentence + ".")
 
     verdict = []
