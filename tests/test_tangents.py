@@ -145,6 +145,9 @@ def test_invariance_and_mirror(
 ) -> None:
     x_, g_, o_ = (np.asarray(a) for a in (x, g, o))
     assume(np.hypot(*(x_ - o_)) > 1.01 * r and np.hypot(*(g_ - o_)) > 1.01 * r)
+    # not on one ray from the centre, where the clockwise sweep jumps between 0 and 2 pi
+    ox, og = x_ - o_, g_ - o_
+    assume(abs(math.atan2(ox[0] * og[1] - ox[1] * og[0], np.dot(ox, og))) > 1e-6)
     p = maneuver_paths(x_, g_, o_, r)
     # rigid motion leaves lengths unchanged
     rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
@@ -159,8 +162,13 @@ def test_invariance_and_mirror(
     m = maneuver_paths(x_ * flip, g_ * flip, o_ * flip, r)
     assert abs(m.left_length - p.right_length) < tol
     assert abs(m.right_length - p.left_length) < tol
-    # no path is shorter than the straight line
-    assert min(p.left_length, p.right_length) >= np.hypot(*(g_ - x_)) - tol
+    # the arcs add up to a full turn less both cones; a path that goes round (arc >= 0) is
+    # no shorter than the straight line
+    cones = math.acos(r / np.hypot(*ox)) + math.acos(r / np.hypot(*og))
+    assert p.left_arc + p.right_arc == pytest.approx(2 * math.pi - 2 * cones)
+    for arc, length in ((p.left_arc, p.left_length), (p.right_arc, p.right_length)):
+        if arc >= 0.0:
+            assert length >= np.hypot(*(g_ - x_)) - tol
 
 
 @settings(max_examples=150, deadline=None)
@@ -187,3 +195,18 @@ def test_faster_side_is_the_geodesic_round_a_blocking_disc(
     # the other side goes the long way round: the two arcs add up to a full turn less both cones
     both = p.left_arc + p.right_arc
     assert both == pytest.approx(2 * math.pi - 2 * math.acos(r / dx) - 2 * math.acos(r / dg))
+
+
+def test_aircraft_past_the_exit_point_gets_a_negative_arc() -> None:
+    # unit circle, goal 20 north; the aircraft east of the circle and already north of the goal's
+    # east tangent point: the straight line to the goal passes east of the circle
+    x = 1.2 * np.array([math.cos(math.radians(10.0)), math.sin(math.radians(10.0))])
+    g = np.array([0.0, 20.0])
+    p = maneuver_paths(x, g, [0.0, 0.0], 1.0)
+    cones = math.acos(1 / 1.2) + math.acos(1 / 20.0)
+    assert p.right_arc == pytest.approx(2 * math.pi - math.radians(280.0) - cones)
+    assert p.right_arc < 0.0  # not wrapped to nearly a full turn
+    assert p.left_arc == pytest.approx(math.radians(280.0) - cones)
+    direct = np.hypot(*(g - x))
+    assert p.right_length == pytest.approx(direct, rel=0.01)
+    assert p.right_length < p.left_length

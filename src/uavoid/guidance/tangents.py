@@ -12,10 +12,29 @@ A **left maneuver** (Eqs. 30-32) flies the left tangent from ``X`` to its
 tangent point ``W_LA``, goes round the circle **clockwise** to the point
 ``W_LB`` where a tangent line reaches the goal, and flies that line to the goal.
 A right maneuver is its mirror image (counter-clockwise round the circle). The
-length of each is ``|W_A - X| + Rp * arc + |X_f - W_B|``, with the arc swept
-in the direction of travel, taken in ``[0, 2 pi)`` with ``atan2`` and a modulo
-(NOTES.md), not with the paper's ``sin^-1`` formulas (Eqs. 30-31), which lose
-the quadrant. A maneuvering time is that length over the speed ``V``.
+length of each is ``|W_A - X| + Rp * arc + |X_f - W_B|``; a maneuvering time is
+that length over the speed ``V``.
+
+The arcs come from ``atan2`` bearings and a modulo 2 pi (NOTES.md), not from
+the paper's ``sin^-1`` formulas (Eqs. 30-31), which lose the quadrant. With
+``sweep`` the clockwise angle about the centre from ``X`` to the goal, in
+``[0, 2 pi)``, and ``a = acos(Rp / d) = pi/2 - theta`` the cone angle at each
+tangent point,
+
+- left arc  ``= sweep - a_X - a_G`` (clockwise from ``W_LA`` to ``W_LB``),
+- right arc ``= 2 pi - sweep - a_X - a_G`` (counter-clockwise from ``W_RA`` to ``W_RB``),
+
+so ``left + right = 2 pi - 2 a_X - 2 a_G`` always. This is the paper's Eq. 31
+(``theta_OL = theta_c + theta + theta_gC + theta_gL - pi`` and its mirror, a
+plain sum) with the quadrants right. Where the straight line from ``X`` to the
+goal is blocked by the circle both arcs are in ``[0, 2 pi)`` and equal the arc
+between the tangent points in the direction of travel. Where it is not
+blocked, the arc of the side the straight line passes is **negative** (the
+aircraft is already past ``W_B`` on that side; e.g. riding the circle beyond
+the goal's tangent point): Eq. 31's sum continues below zero, instead of
+wrapping, as a bare modulo of that arc would, to almost a full turn, which
+would make the law turn back into the circle. That side's length is then close
+to the straight-line distance.
 
 Conventions for the degenerate cases (no NaN is ever returned):
 
@@ -24,8 +43,9 @@ Conventions for the degenerate cases (no NaN is ever returned):
   "tangent point" is the point itself and the tangent headings are square to
   the bearing. The same holds for a goal on or inside the circle.
 - At ``d == 0`` the bearing is ``atan2(0, 0) = 0`` (east).
-- An arc within ``1e-9`` rad of a full turn is taken as 0: it is a zero arc
-  (the goal on the tangent line) that rounding pushed below 0.
+- Aircraft and goal on one ray from the centre (``sweep`` 0): the left arc is
+  the negative one (the sweep jumps between 0 and 2 pi there; the straight
+  line is clear either way).
 - A speed of 0 gives an infinite time.
 
 Every function broadcasts like a ufunc: points have shape ``(..., 2)`` (east,
@@ -249,7 +269,9 @@ class ManeuverPaths:
     left_heading, right_heading : (...)
         Headings of the first tangent, ``theta_c +- theta``, rad (not wrapped).
     left_arc, right_arc : (...)
-        Angle swept round the circle, rad, in ``[0, 2 pi)``.
+        Angle swept round the circle, rad, in ``(-pi, 2 pi)``; negative on the side
+        where the straight line to the goal passes clear of the circle (see the
+        module docstring). ``left_arc + right_arc = 2 pi - 2 acos(Rp/d_X) - 2 acos(Rp/d_G)``.
     left_length, right_length : (...)
         ``|W_A - X| + Rp * arc + |X_f - W_B|``, m.
     """
@@ -282,6 +304,7 @@ def maneuver_paths(
     The left path leaves on the left tangent, goes clockwise round the circle and
     leaves it on the tangent through the goal that continues that sense (the
     goal's *right* tangent point seen from the goal); the right path is its mirror.
+    The arcs are Eq. 31's sums with ``atan2`` quadrants (see the module docstring).
 
     Parameters
     ----------
@@ -313,9 +336,14 @@ def maneuver_paths(
     r = np.asarray(radius, dtype=float)
     own = tangent_cone(position, center, r)
     fin = tangent_cone(goal, center, r)
-    # left maneuver: clockwise from the aircraft's left tangent point to the goal's right one
-    left_arc = travel_arc(own.left_contact_angle, fin.right_contact_angle, True)
-    right_arc = travel_arc(own.right_contact_angle, fin.left_contact_angle, False)
+    # clockwise angle about the centre from the aircraft to the goal, in [0, 2 pi)
+    sweep = travel_arc(own.bearing, fin.bearing, True)
+    # less the two cone angles acos(Rp / d) = pi/2 - theta at the tangent points: the left arc
+    # is clockwise from the aircraft's left tangent point to the goal's right one, the right
+    # arc its complement; left + right = 2 pi - 2 acos(Rp / d_X) - 2 acos(Rp / d_G)
+    cones = np.pi - own.half_angle - fin.half_angle
+    left_arc = sweep - cones
+    right_arc = TWO_PI - sweep - cones
     r_b = np.broadcast_to(r, left_arc.shape)
     ends = own.length + fin.length
     return ManeuverPaths(
