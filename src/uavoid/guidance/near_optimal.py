@@ -65,6 +65,12 @@ class NearOptimalParams:
         plus ``switch_s`` seconds before the law switches sides (1 %, 2 s).
     horizon_s : float
         Longest look-ahead of any candidate, s (600).
+    turn_horizon_s : float
+        How far ahead a turning intruder is trusted to keep its sensed lateral
+        acceleration, s (120): its constant-turn prediction is searched over at
+        most this span, so a manoeuvring intruder does not sweep out a whole
+        circle of blocked headings. A conflict further ahead is seen as it
+        comes within the span.
     deadband : float
         Commands smaller than this fraction of ``C`` are sent as 0, so numerical
         noise on a straight tangent is not a turn (1e-4).
@@ -77,6 +83,7 @@ class NearOptimalParams:
     switch_ratio: float = 0.01
     switch_s: float = 2.0
     horizon_s: float = 600.0
+    turn_horizon_s: float = 120.0
     deadband: float = 1e-4
     turning_iterations: int = 6
 
@@ -142,7 +149,14 @@ class NearOptimal:
         # the goal bearing first: where it is clear, fly it (the paper's first branch)
         vel_g = speed[:, None] * np.stack([np.cos(chi_g), np.sin(chi_g)], axis=-1)
         horizon_g = np.minimum(dist_goal / np.maximum(speed, 1e-9), prm.horizon_s)
-        d_g, _ = self._least_distance(obs, r, vel_g[:, None, :], horizon_g[:, None])
+        d_g, _ = self._least_distance(
+            r,
+            obs.intruder_velocity,
+            obs.intruder_acceleration,
+            mask,
+            vel_g[:, None, :],
+            horizon_g[:, None],
+        )
         clear = ((d_g[:, 0, :] >= floor) | ~mask).all(axis=1)
 
         target = chi_g.copy()
@@ -181,41 +195,62 @@ class NearOptimal:
 
     def _least_distance(
         self,
-        obs: Observation,
         r: FloatArray,
+        v: FloatArray,
+        acc: FloatArray,
+        mask: NDArray[np.bool_],
         vel: FloatArray,
         horizon: FloatArray,
-        rows: NDArray[np.int64] | None = None,
     ) -> tuple[FloatArray, FloatArray]:
         """Least distance to every intruder over ``[0, horizon]`` flying ``vel`` straight.
 
-        ``r`` (E', M, 2), ``vel`` (E', K, 2), ``horizon`` (E', K); returns (E', K, M)
-        distance and time. Straight and static intruders in closed form; turning ones
-        (a sensed lateral acceleration) exactly against their constant-turn prediction.
+        ``r``, ``v``: intruder relative positions and velocities, (E', M, 2) or per
+        candidate (E', K, M, 2); ``acc``, ``mask``: (E', M); ``vel`` (E', K, 2),
+        ``horizon`` (E', K). Returns (E', K, M) distance and time. Straight and
+        static intruders in closed form; turning ones (a sensed lateral
+        acceleration) exactly against their constant-turn prediction.
         """
-        sel = slice(None) if rows is None else rows
-        v = obs.intruder_velocity[sel]
-        acc = obs.intruder_acceleration[sel]
-        w = v[:, None, :, :] - vel[:, :, None, :]
-        d, t = hmd_straight(r[:, None, :, :], w, horizon[:, :, None])
-        turning = (acc != 0.0) & obs.intruder_mask[sel]
+        k = vel.shape[1]
+        r4 = r if r.ndim == 4 else np.broadcast_to(r[:, None], (r.shape[0], k, *r.shape[1:]))
+        v4 = v if v.ndim == 4 else np.broadcast_to(v[:, None], (v.shape[0], k, *v.shape[1:]))
+        d, t = hmd_straight(r4, v4 - vel[:, :, None, :], horizon[:, :, None])
+        turning = (acc != 0.0) & mask
         if turning.any():
-            k = vel.shape[1]
             ee, mm = np.nonzero(turning)
             ee = np.repeat(ee, k)
             mm = np.repeat(mm, k)
             kk = np.tile(np.arange(k), ee.size // k)
-            model = Turn.from_state(r[ee, mm], v[ee, mm], acc[ee, mm])
+            model = Turn.from_state(r4[ee, kk, mm], v4[ee, kk, mm], acc[ee, mm])
             res = exact_conflict(
                 np.zeros((ee.size, 2)),
                 vel[ee, kk],
                 model,
                 1.0,
-                horizon=np.minimum(horizon[ee, kk], self.params.horizon_s),
+                horizon=np.minimum(horizon[ee, kk], self.params.turn_horizon_s),
             )
             d[ee, kk, mm] = res.d_min
             t[ee, kk, mm] = res.t_min
         return d, t
+
+    @staticmethod
+    def _predict(
+        r: FloatArray, v: FloatArray, acc: FloatArray, tau: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """Intruders' relative position and velocity after ``tau`` (E', K) seconds.
+
+        ``r``, ``v`` (E', M, 2), ``acc`` (E', M); returns (E', K, M, 2) each, on the
+        constant-turn prediction (straight where ``acc == 0``); positions relative to
+        where the ownship is *now*.
+        """
+        n, m = acc.shape
+        k = tau.shape[1]
+        model = Turn.from_state(
+            np.broadcast_to(r[:, None], (n, k, m, 2)).reshape(-1, 2),
+            np.broadcast_to(v[:, None], (n, k, m, 2)).reshape(-1, 2),
+            np.broadcast_to(acc[:, None], (n, k, m)).reshape(-1),
+        )
+        t = np.broadcast_to(tau[:, :, None], (n, k, m)).reshape(-1)
+        return model.position(t).reshape(n, k, m, 2), model.velocity(t).reshape(n, k, m, 2)
 
     def _manoeuvre(
         self,
@@ -295,11 +330,28 @@ class NearOptimal:
 
         # feasibility against every intruder up to the candidate's horizon: an edge is
         # followed until its own intruder is passed, the goal bearing until the goal
+        acc = obs.intruder_acceleration[rows]
         horizon = np.where(is_edge, np.minimum(t_star, prm.horizon_s), 0.0)
-        dmin, _ = self._least_distance(obs, r, vel_c, horizon, rows)
+        dmin, _ = self._least_distance(r, v, acc, mask, vel_c, horizon)
         clear = (dmin >= floor[:, None, :]) | ~mask[:, None, :]
         feasible = valid & clear.all(axis=2)
         feasible[:, 0] = False  # the caller found the goal bearing blocked
+        # then the leg to the goal from where the edge is left, against every intruder
+        # but the edge's own (whose rounding the time estimate already counts): a
+        # heading that leads into a second intruder's path is taken only if none is clear
+        r2, v2 = self._predict(r, v, acc, horizon)
+        r2 = r2 - (vel_c * horizon[..., None])[:, :, None, :]
+        p_leave = p[:, None, :] + vel_c * horizon[..., None]
+        leg = goal[:, None, :] - p_leave
+        leg_len = np.sqrt(np.sum(leg * leg, axis=-1))
+        vel_leg = speed[:, None, None] * leg / np.maximum(leg_len, 1e-9)[..., None]
+        d_leg, _ = self._least_distance(
+            r2, v2, acc, mask, vel_leg, np.minimum(leg_len / speed[:, None], prm.horizon_s)
+        )
+        own_one = owner[None, :, None] == np.arange(m)[None, None, :]
+        leg_clear = ((d_leg >= ride[:, None, None]) | ~mask[:, None, :] | own_one).all(axis=2)
+        strict = feasible & leg_clear
+        feasible = np.where(strict.any(axis=1)[:, None], strict, feasible)
 
         # hysteresis on the side of the goal bearing
         side_k = np.where(is_edge, np.sign(_wrap(cand - chi_g[:, None])), 0).astype(np.int8)
@@ -351,7 +403,7 @@ class NearOptimal:
             r[ee, mm], obs.intruder_velocity[rows][ee, mm], obs.intruder_acceleration[rows][ee, mm]
         )
         to_goal = obs.goal[rows][ee] - obs.position[rows][ee]
-        span = np.minimum(np.sqrt(np.sum(to_goal**2, -1)) / speed, self.params.horizon_s)
+        span = np.minimum(np.sqrt(np.sum(to_goal**2, -1)) / speed, self.params.turn_horizon_s)
         need = ride[ee]
         out_dir = np.where(kk % 2 == 0, 1.0, -1.0)  # left edges open to the left
         origin = np.zeros((ee.size, 2))
