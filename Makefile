@@ -15,8 +15,9 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
+# the main job needs the optimum (CasADi) for its optimality gap
 $(VENV)/.installed: $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e .
+	$(BIN)/python -m pip install --quiet -e ".[optimal,progress]"
 	touch $@
 
 $(VENV)/.installed-all: $(BIN)/python pyproject.toml
