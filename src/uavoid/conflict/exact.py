@@ -27,24 +27,38 @@ Method
    few iterations). The first entry is the root of ``d^2 - Rp^2`` on the first
    bracketing cell (ending at the first refined minimum below ``Rp`` when that
    comes first), found the same way with ``(d^2)' = 2 q . v``.
+3. *Verify*: a cell could still hide a minimum between its nodes (a minimum
+   and a maximum in one cell leave the signs of ``g'`` at the nodes alone).
+   Every cell whose nodes are within ``e`` (below) of the best minimum found,
+   or of ``Rp`` before the first entry, has ``g''`` evaluated at its nodes; a
+   Taylor bound with ``|g'''| <= 3 |v| A + |q| A |w|`` then either proves that
+   the node signs tell the whole story or the cell is searched again, the
+   same way, on 8 sub-cells (at most 4 levels deep). So the global minimum
+   and the first entry are not missed; ``t_first_min`` is resolved to the
+   grid (a ripple of depth below ``~2e`` may not count as the first minimum).
 
-Grid step: over a time ``s`` from a node the relative motion deviates from
-the straight line ``q_j + v_j s`` by at most ``A s^2 / 2`` (``A`` bounds
-``|a|``), and the distance to a point along a straight line is convex, with
-one minimum. From the nearer node of a cell of length ``h``, ``d`` is thus
-within ``e = A h^2 / 8`` of a function with at most one minimum per
-half-cell, so a local minimum the nodes do not bracket (a minimum and a
-maximum in the same cell, possible only where ``|q| > |v|^2 / A``, i.e. when
-the intruder curls round the ownship at long range) is a ripple of depth at
-most ``~2e``. The step is chosen so that ``e <= resolution * Rp``:
-``h = sqrt(8 * resolution * Rp / A)`` for the largest-demanding intruder
-(``resolution = 0.02`` by default: about 37 m for Rp = 6000 ft), with at
-least 8 and at most ``max_cells`` cells. The relative speed does not enter:
-straight relative motion (``A = 0``) has a single minimum that any grid
-brackets; what a coarse grid can skip is curvature, and ``A h^2`` measures
-it. ``A`` is ``|a|`` exactly for :class:`~uavoid.motion.Turn` (and
-``Straight``); for other models it is the largest ``|lateral_acceleration|``
-on a 33-node pre-grid unless ``max_acceleration`` is given.
+Grid step (why a minimum cannot slip between nodes): over a time ``s`` from a
+node the relative motion deviates from the straight line ``q_j + v_j s`` by at
+most ``A s^2 / 2`` (``A`` bounds ``|a|``; the ownship flies straight), and the
+distance to a point along a straight line is convex, with one minimum. From
+the nearer node of a cell of length ``h``, ``d`` is thus within
+``e = A h^2 / 8`` of a function with at most one minimum per half-cell: a
+minimum the nodes do not bracket is a ripple of depth at most ``~2e``
+(possible only where ``|q| > |v|^2 / A``, the intruder curling round the
+ownship). The step is chosen so that ``e <= resolution * Rp``:
+``h = sqrt(8 * resolution * Rp / A)`` (``resolution = 0.02``: 37 m for
+Rp = 6000 ft), and so that the intruder turns by at most 90 degrees per cell;
+8 to ``max_cells`` cells. The relative speed does not enter: straight relative
+motion (``A = 0``) has one minimum, which any grid brackets; what a coarse
+grid can skip is curvature, and ``A h^2`` measures it (a bound from the
+relative speed ``W`` instead, ``W h <= Rp``, would only say that an intrusion
+deeper than ``W h / 2`` contains a node). ``A`` is ``|a|`` exactly for
+:class:`~uavoid.motion.Turn` (and ``Straight``); for other models it is the
+largest ``|lateral_acceleration|`` on a 33-node pre-grid unless
+``max_acceleration`` is given, and the jerk in the bound of step 3 is
+estimated on the same pre-grid (so for them the guarantee is as good as the
+sampling of their acceleration). Intruders are grouped by the number of cells
+they need (8, 12, 16, 24, 32, ...).
 
 :class:`~uavoid.motion.Turn` models (including ``Straight``) take a fast path
 that evaluates the closed form directly (two sines per node); any other
@@ -85,7 +99,9 @@ _PRE_NODES = 33
 _MAX_ITER = 80
 _TOL = 1e-10  # relative time tolerance of the refinements
 _BLOCK = 16384  # grid elements per block of intruders (fast path)
-_TURN_PER_CELL = np.pi / 4  # largest heading change of an intruder over one cell, rad
+_TURN_PER_CELL = np.pi / 2  # largest heading change of an intruder over one cell, rad
+_SUB_CELLS = 8  # cells of the finer grid a risky cell is searched again with
+_MAX_DEPTH = 4  # levels of refinement: cells down to 8**-4 of the first grid
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,6 +158,10 @@ class _Evaluator(Protocol):
         """``(qx, qy, vx, vy, ax, ay)`` of intruders ``idx`` at ``tau``, both ``(m,)``."""
         ...
 
+    def take(self, idx: IntArray, t_off: FloatArray) -> _Evaluator:
+        """Rows ``idx`` (repeats allowed) with their clocks started at ``t_off``."""
+        ...
+
 
 class _TurnEvaluator:
     """Closed-form constant turn, re-based at ``t0``: two sines per evaluation."""
@@ -165,11 +185,15 @@ class _TurnEvaluator:
 
     _FIELDS = ("w", "hw", "k2", "lin", "dx", "dy", "vx", "vy", "ox", "oy")
 
-    def take(self, idx: IntArray) -> _TurnEvaluator:
-        """The evaluator of intruders ``idx`` only."""
+    def take(self, idx: IntArray, t_off: FloatArray | None = None) -> _TurnEvaluator:
+        """Intruders ``idx`` only, re-based at ``t_off`` (the closed form is time-invariant)."""
         sub = copy.copy(self)
         for name in self._FIELDS:
             setattr(sub, name, getattr(self, name)[idx])
+        if t_off is not None:
+            sub.dx, sub.dy, sub.vx, sub.vy = sub._eval(
+                t_off, sub.dx, sub.dy, sub.vx, sub.vy, sub.ox, sub.oy, sub.hw, sub.k2, sub.lin
+            )
         return sub
 
     @staticmethod
@@ -185,25 +209,35 @@ class _TurnEvaluator:
         k2: FloatArray,
         lin: FloatArray,
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        h = tau * hw
-        sh = np.sin(h)
-        ch = np.cos(h)
-        c = sh * k2
-        c += tau * lin  # chord length / V: t sinc(w t / 2)
-        ux = ch * vx
-        ux -= sh * vy
-        uy = sh * vx
-        uy += ch * vy  # R(h) v0
-        qx = c * ux
+        # few temporaries: this is the hot loop of the grid
+        ch = np.multiply(tau, hw)
+        sh = np.sin(ch)
+        np.cos(ch, out=ch)
+        tmp = np.empty_like(ch)
+        c = np.multiply(sh, k2)  # chord length / V: t sinc(w t / 2)
+        if lin.any():
+            np.multiply(tau, lin, out=tmp)
+            c += tmp
+        ux = np.multiply(ch, vx)  # R(h) v0
+        np.multiply(sh, vy, out=tmp)
+        ux -= tmp
+        uy = np.multiply(sh, vx)
+        np.multiply(ch, vy, out=tmp)
+        uy += tmp
+        qx = np.multiply(c, ux)
         qx += dx
-        qx -= ox * tau
-        qy = c * uy
+        np.multiply(ox, tau, out=tmp)
+        qx -= tmp
+        qy = np.multiply(c, uy, out=c)
         qy += dy
-        qy -= oy * tau
-        wx = ch * ux
-        wx -= sh * uy
-        wy = sh * ux
-        wy += ch * uy  # intruder velocity R(2h) v0
+        np.multiply(oy, tau, out=tmp)
+        qy -= tmp
+        wx = np.multiply(ch, ux)  # intruder velocity R(2h) v0
+        np.multiply(sh, uy, out=tmp)
+        wx -= tmp
+        wy = np.multiply(sh, ux, out=ux)
+        np.multiply(ch, uy, out=uy)
+        wy += uy
         return qx, qy, wx, wy
 
     def grid(self, tau: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -275,15 +309,25 @@ class _ModelEvaluator:
         s = qx * (v[..., 0] - self.ox) + qy * (v[..., 1] - self.oy)
         return s, qx * qx + qy * qy
 
-    def bounds(self, horizon: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Largest sampled ``|lateral acceleration|`` and ``|turn rate|`` on a pre-grid."""
-        tau = np.linspace(0.0, 1.0, _PRE_NODES)[:, None] * horizon
-        t = self.t0 + tau
-        a = np.abs(self.model.lateral_acceleration(t))
+    def bounds(self, horizon: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Largest sampled ``|a_lat|``, ``|turn rate|`` and ``|d a_lat / dt|`` on a pre-grid."""
+        frac = np.linspace(0.0, 1.0, _PRE_NODES)
+        t = self.t0 + frac[:, None] * horizon
+        a_lat = self.model.lateral_acceleration(t)
+        a = np.abs(a_lat)
         v = self.model.velocity(t)
         speed = np.hypot(v[..., 0], v[..., 1])
         rate = np.where(speed > 0.0, a / np.where(speed > 0.0, speed, 1.0), 0.0)
-        return np.asarray(a.max(axis=0), dtype=float), np.asarray(rate.max(axis=0), dtype=float)
+        step = np.where(horizon > 0.0, horizon * frac[1], 1.0)
+        jerk = np.abs(np.diff(a_lat, axis=0)).max(axis=0) / step
+        return (
+            np.asarray(a.max(axis=0), dtype=float),
+            np.asarray(rate.max(axis=0), dtype=float),
+            np.asarray(jerk, dtype=float),
+        )
+
+    def take(self, idx: IntArray, t_off: FloatArray) -> _Evaluator:
+        return _RowsEvaluator(self, idx, t_off)
 
     def at(
         self, idx: IntArray, tau: FloatArray
@@ -305,6 +349,26 @@ class _ModelEvaluator:
         qx = p[:, 0] - (self.px[idx] + ox * tau)
         qy = p[:, 1] - (self.py[idx] + oy * tau)
         return qx, qy, v[:, 0] - ox, v[:, 1] - oy, -k * v[:, 1], k * v[:, 0]
+
+
+class _RowsEvaluator:
+    """Rows of a :class:`_ModelEvaluator`: intruder ``idx[r]`` from time ``t_off[r]``."""
+
+    def __init__(self, parent: _ModelEvaluator, idx: IntArray, t_off: FloatArray) -> None:
+        self.parent, self.idx, self.t_off = parent, idx, t_off
+
+    def grid(self, tau: FloatArray) -> tuple[FloatArray, FloatArray]:
+        rows = np.broadcast_to(self.idx, tau.shape).ravel()
+        qx, qy, vx, vy, _, _ = self.parent.at(rows, (tau + self.t_off).ravel())
+        return (qx * vx + qy * vy).reshape(tau.shape), (qx * qx + qy * qy).reshape(tau.shape)
+
+    def at(
+        self, idx: IntArray, tau: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        return self.parent.at(self.idx[idx], tau + self.t_off[idx])
+
+    def take(self, idx: IntArray, t_off: FloatArray) -> _Evaluator:
+        return _RowsEvaluator(self.parent, self.idx[idx], self.t_off[idx] + t_off)
 
 
 def _refine_min(
@@ -410,17 +474,82 @@ def _cells(
     return np.clip(cells, MIN_CELLS, max_cells).astype(np.intp)
 
 
+def _risky_cells(
+    ev: _Evaluator,
+    tau: FloatArray,
+    s: FloatArray,
+    d2: FloatArray,
+    d2_min: FloatArray,
+    r2: FloatArray,
+    entry_cell: IntArray,
+    h: FloatArray,
+    bounds: tuple[FloatArray, FloatArray, FloatArray],
+) -> tuple[IntArray, IntArray]:
+    """``(intruder, cell)`` of the cells to search again.
+
+    A cell is a *candidate* if its nodes do not keep the distance above the
+    best minimum found (or above ``Rp`` up to the first entry): from the nearer
+    node the relative motion deviates from straight by at most ``e = A h^2 / 8``,
+    so ``d >= min(d_j, d_j+1) - e``. A candidate is *risky* unless a Taylor
+    bound on ``g'`` (from ``g'`` and ``g''`` at its nodes and the bound
+    ``3 |v| A + |q| (A |w| + J)`` on the third derivative of ``g``) proves that
+    the signs of ``g'`` at the nodes tell the whole story: no minimum between
+    the nodes that the brackets miss. Straight relative motion (``A = 0``) has
+    none.
+    """
+    accel, rate, jerk = bounds
+    k = s.shape[0] - 1
+    e = accel * h * h / 8.0
+    curved = accel > 0.0
+    low = np.minimum(d2[:-1], d2[1:])
+    cand = low < np.where(curved, (np.sqrt(d2_min) + e) ** 2, -1.0)
+    # up to the entry cell, also cells that could dip below Rp (where Rp > the minimum)
+    cols = np.flatnonzero(curved & (d2_min < r2))
+    if cols.size:
+        upto = np.arange(k)[:, None] <= entry_cell[cols]
+        cand[:, cols] |= upto & (low[:, cols] < (np.sqrt(r2[cols]) + e[cols]) ** 2)
+    cj, ci = np.nonzero(cand)
+    if ci.size == 0:
+        return ci, cj
+    m = ci.size
+    qx, qy, vx, vy, ax, ay = ev.at(np.r_[ci, ci], np.r_[tau[cj, ci], tau[cj + 1, ci]])
+    vv = vx * vx + vy * vy
+    g2 = vv + qx * ax + qy * ay
+    g2a, g2b = g2[:m], g2[m:]
+    a, om, jk, hc = accel[ci], rate[ci], jerk[ci], h[ci]
+    w_max = np.sqrt(np.maximum(vv[:m], vv[m:])) + a * hc
+    q_max = np.sqrt(np.maximum(d2[cj, ci], d2[cj + 1, ci])) + w_max * hc
+    g3 = 3.0 * w_max * a + q_max * (a * om + jk)
+    hh = 0.5 * hc
+    rem = 0.5 * g3 * hh * hh
+    sa, sb = s[cj, ci], s[cj + 1, ci]
+    na, nb = sa < 0.0, sb < 0.0
+    safe = (~na & ~nb) & (sa + g2a * hh - rem > 0.0) & (sb - g2b * hh - rem > 0.0)
+    safe |= (na & nb) & (sa + g2a * hh + rem < 0.0) & (sb - g2b * hh + rem < 0.0)
+    safe |= (na & ~nb) & (g2a - g3 * hh > 0.0) & (g2b - g3 * hh > 0.0)
+    safe |= (~na & nb) & (g2a + g3 * hh < 0.0) & (g2b + g3 * hh < 0.0)
+    return ci[~safe], cj[~safe]
+
+
 def _solve(
     ev: _Evaluator,
     n: int,
     horizon: FloatArray,
     rp: FloatArray,
     k: int,
+    bounds: tuple[FloatArray, FloatArray, FloatArray],
+    depth: int = 0,
 ) -> ExactConflict:
     ar = np.arange(n)
     tau = np.linspace(0.0, 1.0, k + 1)[:, None] * horizon
     s, d2 = ev.grid(tau)
     r2 = rp * rp
+    # g'(0) = 0 exactly (e.g. parallel flight): closing just after 0 if g''(0) < 0
+    iz = np.flatnonzero(s[0] == 0.0)
+    if iz.size:
+        qx, qy, vx, vy, ax, ay = ev.at(iz, np.zeros(iz.size))
+        concave = vx * vx + vy * vy + qx * ax + qy * ay < 0.0
+        s[0, iz[concave]] = -np.finfo(float).tiny
 
     # 1. bracket: g' from < 0 to >= 0 across a cell; items sorted by (intruder, cell)
     neg = s < 0.0
@@ -428,7 +557,7 @@ def _solve(
     lo = tau[jj, ii]
     hi = tau[jj + 1, ii]
     s_lo, s_hi = s[jj, ii], s[jj + 1, ii]
-    start = lo + (hi - lo) * (s_lo / (s_lo - s_hi))
+    start = np.maximum(lo + (hi - lo) * (s_lo / (s_lo - s_hi)), lo + 1e-3 * (hi - lo))
     t_star, d2_star = _refine_min(ev, ii, lo, hi, start)
 
     # global minimum: nodes and refined minima
@@ -446,7 +575,7 @@ def _solve(
         t_min = np.where(use, t_best, t_min)
 
     # earliest local minimum: t = 0 if not closing, else the first refined one, else H
-    closing0 = neg[0] | ((s[0] == 0.0) & neg[1])  # g'(0) = 0 at a maximum: still closing
+    closing0 = neg[0]
     t_first = np.where(closing0, horizon, 0.0)
     d2_first = np.where(closing0, d2[k], d2[0])
     grp, first = _first_per_group(ii, n)
@@ -500,6 +629,57 @@ def _solve(
         t_in[todo] = _refine_root(
             ev, todo, b_lo[todo], b_hi[todo], b_d2lo[todo], b_d2hi[todo], r2[todo]
         )
+
+    # 3. cells that could hide a minimum below the best one, or an earlier entry, and
+    #    whose nodes do not rule it out: searched again on a finer grid
+    if depth < _MAX_DEPTH:
+        entry_cell = np.where(inside0, -1, np.where(node, jn - 1, k))
+        entry_cell[g] = jj[it]
+        ci, cj = _risky_cells(ev, tau, s, d2, d2_min, r2, entry_cell, horizon / k, bounds)
+        if ci.size:
+            t_off = tau[cj, ci]
+            part = _solve(
+                ev.take(ci, t_off),
+                ci.size,
+                horizon[ci] / k,
+                rp[ci],
+                _SUB_CELLS,
+                (bounds[0][ci], bounds[1][ci], bounds[2][ci]),
+                depth + 1,
+            )
+            # a lower minimum
+            sub2 = part.d_min**2
+            best = np.full(n, np.inf)
+            np.minimum.at(best, ci, sub2)
+            at_best = sub2 == best[ci]
+            t_best = np.full(n, np.inf)
+            np.minimum.at(t_best, ci[at_best], t_off[at_best] + part.t_min[at_best])
+            lower = best < d2_min
+            d2_min = np.where(lower, best, d2_min)
+            t_min = np.where(lower, t_best, t_min)
+            # an earlier entry, and the first minimum of that intrusion
+            t_entry = t_off + part.t_in
+            first_in = np.full(n, np.inf)
+            np.minimum.at(first_in, ci, t_entry)
+            earlier = first_in < t_in
+            t_in = np.where(earlier, first_in, t_in)
+            src = np.flatnonzero(earlier[ci] & (t_entry == first_in[ci]))
+            src = src[part.d_conflict[src] ** 2 < r2[ci[src]]]
+            t_conf[ci[src]] = t_off[src] + part.t_conflict[src]
+            d2_conf[ci[src]] = part.d_conflict[src] ** 2
+            # no conflict: the conflict minimum is the global one
+            none = ~np.isfinite(t_in)
+            t_conf = np.where(none, t_min, t_conf)
+            d2_conf = np.where(none, d2_min, d2_conf)
+            # an earlier interior local minimum
+            inner = (part.t_first_min > 0.0) & (part.t_first_min < part.horizon)
+            t_loc = np.where(inner, t_off + part.t_first_min, np.inf)
+            first_loc = np.full(n, np.inf)
+            np.minimum.at(first_loc, ci, t_loc)
+            sooner = first_loc < t_first
+            src = np.flatnonzero(sooner[ci] & (t_loc == first_loc[ci]))
+            t_first[ci[src]] = t_loc[src]
+            d2_first[ci[src]] = part.d_first_min[src] ** 2
 
     return ExactConflict(
         t_first_min=t_first,
@@ -622,31 +802,34 @@ def exact_conflict(
         # closed form; intruders grouped by the number of cells they need
         tev = _TurnEvaluator(motion, own_p, own_v, float(t0))
         accel = np.abs(motion.accel) if bound is None else bound
-        cells = _cells(span, rp, accel, np.abs(tev.w), float(resolution), int(max_cells))
+        rate = np.abs(tev.w)
+        jerk = np.zeros(n)
+        cells = _cells(span, rp, accel, rate, float(resolution), int(max_cells))
         groups = np.unique(cells)
         if groups.size == 1:
-            return _solve(tev, n, span, rp, int(groups[0]))
+            return _solve(tev, n, span, rp, int(groups[0]), (accel, rate, jerk))
         out = {name: np.empty(n) for name in fields}
         for k in groups:
             idx = np.flatnonzero(cells == k)
-            part = _solve(tev.take(idx), idx.size, span[idx], rp[idx], int(k))
+            sub = (accel[idx], rate[idx], jerk[idx])
+            part = _solve(tev.take(idx), idx.size, span[idx], rp[idx], int(k), sub)
             for name in fields:
                 out[name][idx] = getattr(part, name)
         return ExactConflict(**out)
     mev = _ModelEvaluator(motion, own_p, own_v, float(t0))
-    accel, rate = mev.bounds(span)
+    accel, rate, jerk = mev.bounds(span)
     if bound is not None:
         accel = bound
     cells = _cells(span, rp, accel, rate, float(resolution), int(max_cells))
-    return _solve(mev, n, span, rp, int(cells.max(initial=MIN_CELLS)))
+    return _solve(mev, n, span, rp, int(cells.max(initial=MIN_CELLS)), (accel, rate, jerk))
 
 
 def natural_span(
-    own_position: FloatArray,
-    own_velocity: FloatArray,
-    intruder_position: FloatArray,
-    intruder_velocity: FloatArray,
-    intruder_acceleration: FloatArray,
+    own_position: ArrayLike,
+    own_velocity: ArrayLike,
+    intruder_position: ArrayLike,
+    intruder_velocity: ArrayLike,
+    intruder_acceleration: ArrayLike,
 ) -> FloatArray:
     """A span, s, beyond which a constant-turn (or straight) intruder gets no closer.
 
@@ -659,10 +842,13 @@ def natural_span(
     diverging). An ownship at rest sees the turning intruder periodically:
     one turn, ``2 pi / |w|``.
     """
-    w, speed_t = _turn_rate(intruder_velocity, intruder_acceleration)
+    p = np.asarray(own_position, dtype=float)
+    v = np.asarray(own_velocity, dtype=float)
+    intruder_position = np.asarray(intruder_position, dtype=float)
+    intruder_velocity = np.asarray(intruder_velocity, dtype=float)
+    w, speed_t = _turn_rate(intruder_velocity, np.asarray(intruder_acceleration, dtype=float))
     turning = w != 0.0
     inv = np.where(turning, 1.0 / np.where(turning, w, 1.0), 0.0)
-    p, v = own_position, own_velocity
     rx = intruder_position[:, 0] - inv * intruder_velocity[:, 1] - p[:, 0]
     ry = intruder_position[:, 1] + inv * intruder_velocity[:, 0] - p[:, 1]
     vi2 = v[:, 0] ** 2 + v[:, 1] ** 2
