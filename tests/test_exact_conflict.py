@@ -167,7 +167,10 @@ def test_exact_turning_natural_span() -> None:
     assert float(r.horizon) == pytest.approx(span[0])
     # straight pairs: twice the CPA time, 0 when diverging
     span = natural_span(
-        np.zeros((2, 2)), np.tile(OWN_V, (2, 1)), [[1000.0, 0.0], [-1000.0, 0.0]], np.zeros((2, 2)),
+        np.zeros((2, 2)),
+        np.tile(OWN_V, (2, 1)),
+        [[1000.0, 0.0], [-1000.0, 0.0]],
+        np.zeros((2, 2)),
         np.zeros(2),
     )
     np.testing.assert_allclose(span, [20.0, 0.0])
