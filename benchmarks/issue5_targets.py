@@ -1,0 +1,216 @@
+"""Issue 5's targets, measured: each figure printed beside its target with PASS or MISS.
+
+On the six paper scenarios and a random suite (200 encounters, seed 1, by
+default), for the laws ``near-optimal`` and ``paper``:
+
+(a) losses of separation among the solvable encounters (a run whose minimum
+    separation is below Rp - 1 ft; "solvable": the optimum found a verified
+    safe path);
+(b) time over the minimum-time optimum: median and worst over the encounters
+    with static and straight intruders only, median over those with a turning
+    or cosine-turn intruder (a solvable encounter whose run did not arrive
+    makes the worst infinite);
+(c) sign changes of u per encounter: median and max;
+(d) decision time: the median time of one guidance decision for a single
+    encounter with 1 intruder (paper-crossing) and with 10 (a 10-intruder
+    random encounter), and the law's throughput in encounter-steps per second
+    over a batch of 10,000 one-intruder random encounters (``record=False``;
+    the first ``--batch-steps`` steps, which keeps the run short).
+
+It prints, it never asserts and nothing in it is tuned to pass: the targets are
+the constants in :data:`TARGETS`. The optimum of each encounter is solved one
+by one and cached on disk by :mod:`uavoid.optimal` (``$UAVOID_CACHE_DIR`` or
+``~/.cache/uavoid/optimal``), so an interrupted run resumes where it stopped;
+progress goes to stderr. Threads of the numeric libraries are pinned to 1.
+
+    .venv/bin/python benchmarks/issue5_targets.py [--n 200] [--seed 1] [--no-optimal]
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import argparse  # noqa: E402
+import math  # noqa: E402
+import operator  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from collections.abc import Callable  # noqa: E402
+from typing import Any  # noqa: E402
+
+from uavoid import __version__  # noqa: E402
+from uavoid.campaign import CampaignEvent, CampaignResult, run_campaign  # noqa: E402
+from uavoid.io.scenario_file import load_scenario  # noqa: E402
+from uavoid.scenarios import PAPER_SCENARIOS  # noqa: E402
+from uavoid.sim import simulate  # noqa: E402
+from uavoid.suite import SuiteParams, random_suite  # noqa: E402
+
+LAWS = ("near-optimal", "paper")
+
+# name: (comparison, target, unit). The targets of issue 5, in one place.
+TARGETS: dict[str, tuple[str, float, str]] = {
+    "los": ("<=", 0, ""),
+    "static_straight_median_pct": ("<=", 1.0, "%"),
+    "static_straight_worst_pct": ("<=", 5.0, "%"),
+    "turning_median_pct": ("<=", 5.0, "%"),
+    "sign_changes_median": ("<=", 2, ""),
+    "sign_changes_max": ("<=", 10, ""),
+    "decision_1_intruder_us": ("<=", 1000.0, " us"),
+    "decision_10_intruders_us": ("<=", 5000.0, " us"),
+    "batch_encounter_steps_per_s": (">=", 1e5, "/s"),
+}
+
+_OPS: dict[str, Callable[[float, float], bool]] = {"<=": operator.le, ">=": operator.ge}
+
+
+def _say(message: str) -> None:
+    sys.stderr.write(f"issue5: {message}\n")
+    sys.stderr.flush()
+
+
+class _Progress:
+    """Progress lines on stderr, with an estimate of the time left for the optima."""
+
+    def __init__(self, label: str) -> None:
+        self.label = label
+        self.t0 = time.perf_counter()
+
+    def __call__(self, event: CampaignEvent) -> None:
+        if not event.message:
+            if event.stage == "simulate":
+                _say(f"{self.label}: simulating {event.label} ...")
+            return
+        elapsed = time.perf_counter() - self.t0
+        left = ""
+        if event.stage == "optimal" and event.done < event.total:
+            left = f", about {elapsed / event.done * (event.total - event.done) / 60:.0f} min left"
+        _say(
+            f"{self.label}: {event.stage} {event.done}/{event.total} {event.label}: "
+            f"{event.message}{left}"
+        )
+        if event.done == event.total:
+            self.t0 = time.perf_counter()
+
+
+def _verdict(name: str, value: float | None) -> str:
+    op, target, unit = TARGETS[name]
+    if value is None:
+        return f"{op} {target:g}{unit}".ljust(16) + "n/a"
+    return f"{op} {target:g}{unit}".ljust(16) + ("PASS" if _OPS[op](value, target) else "MISS")
+
+
+def _fmt(value: float | None, spec: str, unit: str = "") -> str:
+    if value is None:
+        return "-"
+    if math.isinf(value):
+        return "inf (a solvable run did not arrive)"
+    return f"{format(value, spec)}{unit}"
+
+
+def _row(label: str, shown: str, name: str, value: float | None) -> None:
+    print(f"    {label:<44} {shown:<38} {_verdict(name, value)}")
+
+
+def _report_campaign(title: str, res: CampaignResult) -> None:
+    print(f"\n  {title}: {res.n_encounters} encounters", end="")
+    if res.optimal:
+        print(f", {int(res.solvable[: res.n_encounters].sum())} solvable")
+    else:
+        print(" (no optimum: --no-optimal)")
+    summary = res.summary()
+    for law in res.laws:
+        s = summary[law]
+        print(f"   law {law}: arrived {s['arrived']}/{s['encounters']}")
+        los = s["loss_of_separation"]
+        _row(f"(a) losses of separation among {los['among']}", f"{los['count']}/{los['of']}",
+             "los", los["count"])  # fmt: skip
+        if res.optimal:
+            split = s["time_over_optimal_pct"]
+            for group, stat, name in (
+                ("static_straight", "median", "static_straight_median_pct"),
+                ("static_straight", "worst", "static_straight_worst_pct"),
+                ("turning", "median", "turning_median_pct"),
+            ):
+                g = split[group]
+                value = g[stat]
+                if stat == "worst" and g["arrived"] < g["solvable"]:
+                    value = math.inf
+                label = f"(b) over optimum, {group.replace('_', '/')} {stat}"
+                shown = f"{_fmt(value, '.2f', ' %')} (n={g['solvable']})"
+                _row(label, shown, name, value)
+        sc = s["sign_changes"]
+        _row("(c) sign changes of u, median", _fmt(sc["median"], ".0f"), "sign_changes_median",
+             sc["median"])  # fmt: skip
+        _row("(c) sign changes of u, max", _fmt(sc["max"], ".0f"), "sign_changes_max", sc["max"])
+
+
+def _ten_intruders(seed: int) -> Any:
+    params = SuiteParams(min_intruders=10, max_intruders=10)
+    return random_suite(1, seed=seed, params=params)[0]
+
+
+def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps: int) -> None:
+    one = load_scenario("paper-crossing")
+    ten = _ten_intruders(seed)
+    _say(f"building {batch_n:,} one-intruder encounters ...")
+    batch = random_suite(batch_n, seed=seed, params=SuiteParams(max_intruders=1))
+    print(f"\n  (d) decision time (one thread; batch: the first {batch_steps} steps)")
+    for law in laws:
+        print(f"   law {law}:")
+        for label, sc, name in (
+            ("1 encounter, 1 intruder (paper-crossing)", one, "decision_1_intruder_us"),
+            ("1 encounter, 10 intruders (random)", ten, "decision_10_intruders_us"),
+        ):
+            _say(f"{law}: {label} ...")
+            res = simulate(sc, law, record=False)
+            value = res.decision_time_step_median_us
+            _row(label, f"{value:.1f} us per step (median)", name, value)
+        _say(f"{law}: batch of {batch_n:,} encounters, {batch_steps} steps ...")
+        t0 = time.perf_counter()
+        res = simulate(batch, law, record=False, max_time=batch_steps * batch[0].dt)
+        wall = time.perf_counter() - t0
+        steps = float(res.step_active.sum())
+        law_rate = steps / (float(res.step_law_time_ns.sum()) * 1e-9)
+        _row(f"batch of {batch_n:,}: the law's encounter-steps/s", f"{law_rate:,.0f}/s",
+             "batch_encounter_steps_per_s", law_rate)  # fmt: skip
+        print(f"    {'':<44} (with the simulator: {steps / wall:,.0f}/s)")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=200, help="random encounters (default 200)")
+    parser.add_argument("--seed", type=int, default=1, help="seed of the suite (default 1)")
+    parser.add_argument("--no-optimal", action="store_true", help="skip the optimum (quick)")
+    parser.add_argument("--laws", default=",".join(LAWS), help="default near-optimal,paper")
+    parser.add_argument("--batch-n", type=int, default=10_000, help="batch size for (d)")
+    parser.add_argument("--batch-steps", type=int, default=50, help="batch steps for (d)")
+    args = parser.parse_args(argv)
+    if args.n < 1 or args.batch_n < 1 or args.batch_steps < 1:
+        parser.error("--n, --batch-n and --batch-steps must be at least 1")
+    laws = tuple(x.strip() for x in args.laws.split(","))
+    optimal = not args.no_optimal
+
+    print(f"issue 5 targets, measured (uavoid {__version__}; laws {', '.join(laws)}; optimum "
+          f"{'solved, cached on disk' if optimal else 'skipped'})")  # fmt: skip
+    t0 = time.perf_counter()
+    paper = [load_scenario(i) for i in PAPER_SCENARIOS]
+    res = run_campaign(paper, laws, optimal=optimal, progress=_Progress("paper"))
+    _report_campaign("paper scenarios", res)
+    suite = random_suite(args.n, seed=args.seed)
+    res = run_campaign(
+        suite, laws, optimal=optimal, progress=_Progress(f"random n={args.n} seed={args.seed}")
+    )
+    _report_campaign(f"random suite (seed {args.seed})", res)
+    if res.optimal:
+        unsolved = [n for n in res.optimal_notes if n]
+        print(f"    ({len(unsolved)} encounter(s) without a verified optimum)")
+    _decision_times(laws, args.seed, args.batch_n, args.batch_steps)
+    print(f"\n  total wall time {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
