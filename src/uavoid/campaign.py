@@ -415,7 +415,7 @@ def _stat(values: NDArray[Any], how: Callable[[NDArray[Any]], Any]) -> float | N
 
 
 def check_laws(laws: Sequence[str | GuidanceLaw]) -> list[str]:
-    """The names of the laws, after checking each is known (built-ins registered first).
+    """The names of the laws, after checking each is known.
 
     Raises
     ------
@@ -429,9 +429,7 @@ def check_laws(laws: Sequence[str | GuidanceLaw]) -> list[str]:
     ['goal', 'near-optimal']
     """
     from uavoid.guidance import make_law
-    from uavoid.study.paper import load_builtin_laws
 
-    load_builtin_laws()
     names = []
     for k, law in enumerate(laws):
         if isinstance(law, str):
