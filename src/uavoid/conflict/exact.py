@@ -46,7 +46,7 @@ the nearer node of a cell of length ``h``, ``d`` is thus within
 minimum the nodes do not bracket is a ripple of depth at most ``~2e``
 (possible only where ``|q| > |v|^2 / A``, the intruder curling round the
 ownship). The step is chosen so that ``e <= resolution * Rp``:
-``h = sqrt(8 * resolution * Rp / A)`` (``resolution = 0.02``: 37 m for
+``h = sqrt(8 * resolution * Rp / A)`` (``resolution = 0.05``: 91 m for
 Rp = 6000 ft), and so that the intruder turns by at most 90 degrees per cell;
 8 to ``max_cells`` cells. The relative speed does not enter: straight relative
 motion (``A = 0``) has one minimum, which any grid brackets; what a coarse
@@ -90,7 +90,7 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
-DEFAULT_RESOLUTION = 0.02
+DEFAULT_RESOLUTION = 0.05
 """Default bound on the grid's curvature error, as a fraction of Rp."""
 MIN_CELLS = 8
 MAX_CELLS = 2048
