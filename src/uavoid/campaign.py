@@ -471,6 +471,8 @@ def _solve(scenario: Scenario, kwargs: Mapping[str, Any]) -> tuple[float, str, s
 
     try:
         res = solve_optimal(scenario, **kwargs)
+    except InputError:
+        raise  # bad optimal_kwargs: the caller's error, not the encounter's
     except UavoidError as err:
         return math.nan, "", f"error: {err}", False
     if not res.verified or res.optimal_time_s is None:
@@ -518,13 +520,14 @@ def run_campaign(
     Raises
     ------
     InputError
-        For no scenario, no law, an unknown or repeated law, or scenarios the
-        simulator rejects (different ``dt``).
+        For no scenario, no law, an unknown or repeated law, scenarios the
+        simulator rejects (different ``dt``), or ``optimal_kwargs`` that
+        :func:`~uavoid.optimal.api.solve_optimal` rejects.
     UavoidError
         When ``optimal`` is set, CasADi is missing and an encounter needs the
-        numerical optimum (raised before any simulation). A failure of one
-        encounter's solve does not stop the campaign: it counts as unsolvable
-        and its note says why.
+        numerical optimum (raised before any simulation). Any other failure of
+        one encounter's solve does not stop the campaign: it counts as
+        unsolvable and its note says why.
 
     Examples
     --------
