@@ -130,6 +130,27 @@ def test_t0_rebases_the_model() -> None:
     np.testing.assert_allclose(later.t_in, now.t_in, atol=1e-7)
 
 
+def test_coarse_grid_is_still_exact() -> None:
+    # 8 cells over 300 s: the verification step (risky cells searched again) does the work
+    rng = np.random.default_rng(11)
+    n = 120
+    speed = rng.uniform(0.0, 150.0, n)
+    m = Turn(
+        rng.uniform(-15_000.0, 15_000.0, (n, 2)),
+        heading=rng.uniform(-math.pi, math.pi, n),
+        speed=speed,
+        lateral_acceleration=np.where(speed > 1.0, rng.uniform(-8.0, 8.0, n), 0.0),
+    )
+    r = exact_conflict([0.0, 0.0], OWN_V, m, 1829.0, horizon=300.0, resolution=1.0, max_cells=8)
+    t, d = dense(m, [0.0, 0.0], OWN_V, 300.0, n=15_001)
+    assert np.all(r.d_min <= d.min(axis=0) + 1e-9)
+    entered = (d < 1829.0).any(axis=0)
+    np.testing.assert_array_equal(np.isfinite(r.t_in), entered)
+    first = t[np.argmax(d < 1829.0, axis=0)]
+    assert np.all(r.t_in[entered] <= first[entered] + 1e-9)
+    assert np.all(r.t_in[entered] >= first[entered] - 0.021)
+
+
 def test_cosine_weaver_against_dense_sampling() -> None:
     m = CosineTurn(
         [[8000.0, -2000.0], [12_000.0, 1500.0], [5000.0, 0.0]],
