@@ -146,10 +146,10 @@ def test_batch_equals_single_encounters() -> None:
 # separation, at most 4 sign changes); arrival times pinned within 0.05 s
 PINNED = {
     "paper-static-single": 183.28,
-    "paper-static-multi": 190.01,
+    "paper-static-multi": 190.09,
     "paper-head-on": 183.86,
     "paper-crossing": 185.88,
-    "paper-turning": 186.06,
+    "paper-turning": 186.08,
     "paper-cosine": 194.76,
 }
 
@@ -167,5 +167,4 @@ def test_paper_scenarios(sid: str, paper_runs: dict[str, object]) -> None:
     assert m["min_separation_m"] >= 6000 * FT - 1 * FT
     assert m["time_in_violation_s"] == 0.0
     assert m["arrival_time_s"] == pytest.approx(PINNED[sid], abs=0.05)
-    if sid != "paper-static-multi":  # a slalom through three obstacles needs more
-        assert m["turn_rate_sign_changes"] <= 4
+    assert m["turn_rate_sign_changes"] <= 4

@@ -177,5 +177,5 @@ def saturate(u: FloatArray, limit: FloatArray) -> FloatArray:
 
     This is the last line of defence every law applies to its output.
     """
-    out = np.clip(np.nan_to_num(u, nan=0.0, posinf=0.0, neginf=0.0), -limit, limit)
-    return out
+    u = np.where(np.isfinite(u), u, 0.0)
+    return np.minimum(np.maximum(u, -limit), limit)

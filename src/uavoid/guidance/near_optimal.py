@@ -44,10 +44,36 @@ __all__ = ["NearOptimal", "NearOptimalParams"]
 FloatArray = NDArray[np.float64]
 
 _TWO_PI = 2.0 * np.pi
+_FAN = 24  # headings tried by the recovery
 
 
 def _wrap(a: FloatArray) -> FloatArray:
     return np.pi - np.mod(np.pi - a, _TWO_PI)
+
+
+def _turn_onto(
+    p: FloatArray,
+    psi: FloatArray,
+    speed: FloatArray,
+    cmax: FloatArray,
+    heading: FloatArray,
+    limit: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Turn at the rate limit from ``(p, psi)`` onto each ``heading`` (E, K).
+
+    Returns the turn's duration (E, K), where it ends (E, K, 2) and the velocity
+    on the new heading (E, K, 2). With ``limit`` (E, K), the position after
+    ``limit`` seconds of the turn instead.
+    """
+    delta = _wrap(heading - psi[:, None])
+    t_turn = np.abs(delta) / cmax[:, None]
+    tau = t_turn if limit is None else np.minimum(limit, t_turn)
+    half = 0.5 * np.sign(delta) * cmax[:, None] * tau
+    chord = speed[:, None] * tau * np.sinc(half / np.pi)
+    mid = psi[:, None] + half
+    end = p[:, None, :] + np.stack([chord * np.cos(mid), chord * np.sin(mid)], axis=-1)
+    vel = speed[:, None, None] * np.stack([np.cos(heading), np.sin(heading)], axis=-1)
+    return t_turn, end, vel
 
 
 @dataclass(frozen=True)
@@ -71,11 +97,17 @@ class NearOptimalParams:
         most this span, so a manoeuvring intruder does not sweep out a whole
         circle of blocked headings. A conflict further ahead is seen as it
         comes within the span.
+    recovery_horizon_s : float
+        Span over which a recovery heading's least distance is judged, s (60).
+    recovery_ratio : float
+        With no feasible heading, the edge keeping the largest least distance is
+        still flown while that distance is at least this fraction of Rp (0.98);
+        below it, or inside Rp, the fan recovery takes over.
     deadband : float
         Commands smaller than this fraction of ``C`` are sent as 0, so numerical
         noise on a straight tangent is not a turn (1e-4).
     turning_iterations : int
-        Secant iterations refining a turning intruder's cone edges (6).
+        Regula-falsi iterations refining a turning intruder's cone edges (8).
     """
 
     buffer_ratio: float = 5e-4
@@ -84,8 +116,10 @@ class NearOptimalParams:
     switch_s: float = 2.0
     horizon_s: float = 600.0
     turn_horizon_s: float = 120.0
+    recovery_horizon_s: float = 60.0
+    recovery_ratio: float = 0.98
     deadband: float = 1e-4
-    turning_iterations: int = 6
+    turning_iterations: int = 8
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -124,6 +158,7 @@ class NearOptimal:
         """Forget the committed sides and the previous targets."""
         self._side = np.zeros(n_encounters, dtype=np.int8)
         self._edges: FloatArray | None = None  # last refined turning edges (E, M, 4)
+        self._target = np.full(n_encounters, np.nan)  # last manoeuvre target
 
     def command(self, obs: Observation) -> Command:
         """Turn-rate command for every encounter (see the module docstring)."""
@@ -188,6 +223,7 @@ class NearOptimal:
 
         keep = obs.active
         self._side = np.where(keep, side, self._side).astype(np.int8)
+        self._target = np.where(keep & (best != 0), target, np.nan)
         conflict = (best != 0) & keep
         return Command(turn_rate=u, conflict=conflict, side=side)
 
@@ -333,7 +369,15 @@ class NearOptimal:
         acc = obs.intruder_acceleration[rows]
         horizon = np.where(is_edge, np.minimum(t_star, prm.horizon_s), 0.0)
         dmin, _ = self._least_distance(r, v, acc, mask, vel_c, horizon)
-        clear = (dmin >= floor[:, None, :]) | ~mask[:, None, :]
+        # the turn onto the candidate, sampled, must keep clear too
+        arc = dmin
+        for frac in (0.25, 0.5, 0.75, 1.0):
+            tau = frac * t_turn
+            _, pa, _ = _turn_onto(p, psi, speed, cmax, cand, limit=tau)
+            ra, _ = self._predict(r, v, acc, tau)
+            ra = ra - (pa - p[:, None, :])[:, :, None, :]
+            arc = np.minimum(arc, np.sqrt(np.sum(ra * ra, axis=-1)))
+        clear = (np.minimum(dmin, arc) >= floor[:, None, :]) | ~mask[:, None, :]
         feasible = valid & clear.all(axis=2)
         feasible[:, 0] = False  # the caller found the goal bearing blocked
         # then the leg to the goal from where the edge is left, against every intruder
@@ -363,19 +407,91 @@ class NearOptimal:
         idx = np.arange(n)
         found = np.isfinite(cost[idx, best])
 
-        # recovery: inside a protected circle, or no feasible heading
+        # recovery: inside a protected circle, or no feasible heading: of a fan of
+        # headings (and the candidates), the one whose manoeuvre keeps the largest least
+        # distance to every intruder over the recovery horizon (which, inside, makes the
+        # separation grow fastest); ties go to the heading nearest the goal bearing
         ratio = np.where(mask, dist / obs.safety_radius[rows][:, None], np.inf)
-        nearest = np.argmin(ratio, axis=1)
-        inside = ratio[idx, nearest] < 1.0
-        away = np.arctan2(-r[idx, nearest, 1], -r[idx, nearest, 0])
+        inside = ratio.min(axis=1) < 1.0
+        # no feasible candidate, but an edge still keeps about Rp (riding the circle a
+        # hair inside the riding radius, say): fly that edge
         least = np.where(mask[:, None, :], dmin, np.inf).min(axis=2)
-        fallback = np.argmax(np.where(valid & is_edge, least, -np.inf), axis=1)
-        best = np.where(found, best, fallback)
-        target = np.where(inside, away, cand[idx, best])
-        nxt = np.where(inside, 0.0, shift[idx, best])
-        best = np.where(inside, -1, best)
+        least = np.where(valid & is_edge, least, -np.inf)
+        fallback = np.argmax(least, axis=1)
+        near = ~found & (least[idx, fallback] >= prm.recovery_ratio * obs.safety_radius[rows])
+        best = np.where(near, fallback, best)
+        lost = inside | (~found & ~near)
+        target = cand[idx, best]
+        nxt = shift[idx, best]
+        if lost.any():
+            sel = np.flatnonzero(lost)
+            fan = psi[sel, None] + np.linspace(-np.pi, np.pi, _FAN, endpoint=False)[None, :]
+            prev = self._target[rows[sel]][:, None]
+            heads = np.concatenate([fan, cand[sel], prev], axis=1)
+            ok_h = np.concatenate(
+                [np.ones((sel.size, _FAN), bool), valid[sel], np.isfinite(prev)], axis=1
+            )
+            heads = np.where(np.isfinite(heads), heads, 0.0)
+            keep = self._least_bad(
+                p[sel],
+                psi[sel],
+                speed[sel],
+                cmax[sel],
+                r[sel],
+                v[sel],
+                acc[sel],
+                mask[sel],
+                heads,
+                ok_h,
+                chi_g[sel],
+                obs.safety_radius[rows][sel] * prm.recovery_ratio,
+            )
+            target[sel] = heads[np.arange(sel.size), keep]
+            nxt[sel] = 0.0
+            best[sel] = -1
         side = np.where(best > 0, side_k[idx, np.maximum(best, 0)], 0).astype(np.int8)
         return target, nxt, best, side
+
+    def _least_bad(
+        self,
+        p: FloatArray,
+        psi: FloatArray,
+        speed: FloatArray,
+        cmax: FloatArray,
+        r: FloatArray,
+        v: FloatArray,
+        acc: FloatArray,
+        mask: NDArray[np.bool_],
+        heads: FloatArray,
+        ok: NDArray[np.bool_],
+        chi_g: FloatArray,
+        enough: FloatArray,
+    ) -> NDArray[np.int64]:
+        """Index of the heading whose turn-then-straight keeps the largest least distance.
+
+        The last heading of ``heads`` is the previous step's target: it is kept while
+        its least distance is at least ``enough``, so a one-step loss of every
+        feasible candidate does not throw the aircraft round.
+        """
+        t_turn, p1, vel = _turn_onto(p, psi, speed, cmax, heads)
+        rel1, v1 = self._predict(r, v, acc, t_turn)
+        rel1 = rel1 - (p1 - p[:, None, :])[:, :, None, :]
+        span = np.full(heads.shape, self.params.recovery_horizon_s)
+        least, _ = self._least_distance(rel1, v1, acc, mask, vel, span)
+        for frac in (0.25, 0.5, 0.75):
+            tau = frac * t_turn
+            _, pa, _ = _turn_onto(p, psi, speed, cmax, heads, limit=tau)
+            ra, _ = self._predict(r, v, acc, tau)
+            ra = ra - (pa - p[:, None, :])[:, :, None, :]
+            least = np.minimum(least, np.sqrt(np.sum(ra * ra, axis=-1)))
+        score = np.where(mask[:, None, :], least, np.inf).min(axis=2)
+        score = np.where(ok, score, -np.inf)
+        # prefer the heading nearest the goal among those within 1 m of the best
+        top = score >= score.max(axis=1, keepdims=True) - 1.0
+        off = np.where(top, np.abs(_wrap(heads - chi_g[:, None])), np.inf)
+        pick = np.argmin(off, axis=1)
+        last = heads.shape[1] - 1
+        return np.where(score[:, last] >= enough, last, pick)
 
     def _refine_turning(
         self,
@@ -417,30 +533,45 @@ class NearOptimal:
         start = np.where(np.isfinite(warm), warm, edges[ee, mm, kk])
         f_start = gap(start)
         clear_start = f_start >= 0.0
-        # bracket: [blocked, clear] ends, searched away from the start
+        # bracket [blocked, clear], searched away from the start with doubling steps
         blocked = np.where(clear_start, np.nan, start)
+        f_blocked = np.where(clear_start, np.nan, f_start)
         clear = np.where(clear_start, start, np.nan)
+        f_clear = np.where(clear_start, f_start, np.nan)
         step = np.full(ee.size, 0.004)
-        for _ in range(9):  # steps up to ~1 rad away
+        for _ in range(9):  # steps up to ~2 rad away
             open_ = ~np.isfinite(blocked) | ~np.isfinite(clear)
             if not open_.any():
                 break
             probe = start + np.where(clear_start, -out_dir, out_dir) * step
             f = gap(probe)
-            new_blocked = open_ & ~clear_start & (f < 0.0)
-            blocked = np.where(open_ & clear_start & (f < 0.0), probe, blocked)
-            clear = np.where(open_ & ~clear_start & (f >= 0.0), probe, clear)
-            clear = np.where(open_ & clear_start & (f >= 0.0), probe, clear)
-            blocked = np.where(new_blocked, probe, blocked)
+            to_blocked = open_ & (f < 0.0)
+            to_clear = open_ & (f >= 0.0)
+            blocked = np.where(to_blocked, probe, blocked)
+            f_blocked = np.where(to_blocked, f, f_blocked)
+            clear = np.where(to_clear, probe, clear)
+            f_clear = np.where(to_clear, f, f_clear)
             step = step * 2.0
         ok = np.isfinite(blocked) & np.isfinite(clear)
+        # Illinois regula falsi inside the bracket (superlinear, never leaves it)
         lo = np.where(ok, blocked, 0.0)
+        f_lo = np.where(ok, f_blocked, -1.0)
         hi = np.where(ok, clear, 0.0)
-        for _ in range(18):
-            mid = 0.5 * (lo + hi)
+        f_hi = np.where(ok, f_clear, 1.0)
+        side_kept = np.zeros(ee.size, dtype=np.int8)
+        for _ in range(self.params.turning_iterations):
+            den = f_hi - f_lo
+            mid = np.where(den > 0.0, hi - f_hi * (hi - lo) / np.where(den > 0, den, 1.0), hi)
             fm = gap(mid)
-            hi = np.where(fm >= 0.0, mid, hi)
-            lo = np.where(fm >= 0.0, lo, mid)
+            up = fm >= 0.0
+            # halve the stale end's value when the same end is kept twice (Illinois)
+            f_lo = np.where(up & (side_kept == 1), 0.5 * f_lo, f_lo)
+            f_hi = np.where(~up & (side_kept == -1), 0.5 * f_hi, f_hi)
+            hi = np.where(up, mid, hi)
+            f_hi = np.where(up, fm, f_hi)
+            lo = np.where(up, lo, mid)
+            f_lo = np.where(up, f_lo, fm)
+            side_kept = np.where(up, 1, -1).astype(np.int8)
         # started clear with nothing blocked nearby: the straight edge is conservative
         keep_start = ~ok & clear_start
         good = np.where(ok, hi, start)
