@@ -50,17 +50,18 @@ from uavoid.suite import SuiteParams, random_suite  # noqa: E402
 
 LAWS = ("near-optimal", "paper")
 
-# name: (comparison, target, unit). The targets of issue 5, in one place.
+# name: (comparison, target, unit). The targets of issue 5, in one place, as the issue
+# states them (at most 4 sign changes per encounter: the max).
 TARGETS: dict[str, tuple[str, float, str]] = {
     "los": ("<=", 0, ""),
-    "static_straight_median_pct": ("<=", 1.0, "%"),
-    "static_straight_worst_pct": ("<=", 5.0, "%"),
-    "turning_median_pct": ("<=", 5.0, "%"),
-    "sign_changes_median": ("<=", 2, ""),
-    "sign_changes_max": ("<=", 10, ""),
-    "decision_1_intruder_us": ("<=", 1000.0, " us"),
-    "decision_10_intruders_us": ("<=", 5000.0, " us"),
-    "batch_encounter_steps_per_s": (">=", 1e5, "/s"),
+    "static_straight_median_pct": ("<=", 0.1, "%"),
+    "static_straight_worst_pct": ("<=", 1.0, "%"),
+    "turning_median_pct": ("<=", 0.5, "%"),
+    "sign_changes_median": ("<=", 4, ""),
+    "sign_changes_max": ("<=", 4, ""),
+    "decision_1_intruder_us": ("<=", 50.0, " us"),
+    "decision_10_intruders_us": ("<=", 200.0, " us"),
+    "batch_encounter_steps_per_s": (">=", 1e6, "/s"),
 }
 
 _OPS: dict[str, Callable[[float, float], bool]] = {"<=": operator.le, ">=": operator.ge}
