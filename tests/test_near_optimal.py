@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from uavoid.errors import InputError
@@ -114,6 +114,7 @@ finite = st.floats(-20000.0, 20000.0, allow_nan=False)
 
 
 @settings(max_examples=60, deadline=None)
+@example(0.0, 0.0, 0.0, 1.1125369292536007e-308, 2.0, 0.0, 0.0, 0.0)  # a crawling turner
 @given(
     ix=finite,
     iy=finite,

@@ -45,6 +45,7 @@ FloatArray = NDArray[np.float64]
 
 _TWO_PI = 2.0 * np.pi
 _FAN = 24  # headings tried by the recovery
+_MIN_SPEED = 1e-3  # m/s: slower intruders are taken as static
 
 
 def _wrap(a: FloatArray) -> FloatArray:
@@ -159,6 +160,7 @@ class NearOptimal:
         self._side = np.zeros(n_encounters, dtype=np.int8)
         self._edges: FloatArray | None = None  # last refined turning edges (E, M, 4)
         self._target = np.full(n_encounters, np.nan)  # last manoeuvre target
+        self._acc = np.zeros((n_encounters, 0))  # this step's trusted accelerations
 
     def command(self, obs: Observation) -> Command:
         """Turn-rate command for every encounter (see the module docstring)."""
@@ -173,6 +175,10 @@ class NearOptimal:
         ride = obs.safety_radius * (1.0 + prm.buffer_ratio) + prm.buffer_m
         mask = obs.intruder_mask
         r = obs.intruder_position - p[:, None, :]  # (E, M, 2)
+        # a turn is only predicted for an intruder that moves (a / V is its turn rate)
+        vt = obs.intruder_velocity
+        moving = vt[..., 0] ** 2 + vt[..., 1] ** 2 >= _MIN_SPEED**2
+        self._acc = np.where(moving & mask, obs.intruder_acceleration, 0.0)
         dist = np.sqrt(np.einsum("emi,emi->em", r, r))
         # never closer than the riding radius, or than now if already inside it
         # (so riding the circle, or leaving it, stays feasible)
@@ -187,7 +193,7 @@ class NearOptimal:
         d_g, _ = self._least_distance(
             r,
             obs.intruder_velocity,
-            obs.intruder_acceleration,
+            self._acc,
             mask,
             vel_g[:, None, :],
             horizon_g[:, None],
@@ -331,7 +337,7 @@ class NearOptimal:
         )
         edges2, _ = cone_edges(ahead, v, speed[:, None], ride[:, None])
         shift = _wrap(edges2 - edges)
-        turning = (obs.intruder_acceleration[rows] != 0.0) & mask
+        turning = (self._acc[rows] != 0.0) & mask
         if turning.any():
             edges, edge_ok = self._refine_turning(obs, rows, r, edges, edge_ok, turning, ride)
         k = 1 + 4 * m
@@ -366,7 +372,7 @@ class NearOptimal:
 
         # feasibility against every intruder up to the candidate's horizon: an edge is
         # followed until its own intruder is passed, the goal bearing until the goal
-        acc = obs.intruder_acceleration[rows]
+        acc = self._acc[rows]
         horizon = np.where(is_edge, np.minimum(t_star, prm.horizon_s), 0.0)
         dmin, _ = self._least_distance(r, v, acc, mask, vel_c, horizon)
         # the turn onto the candidate, sampled, must keep clear too
@@ -516,7 +522,7 @@ class NearOptimal:
         assert self._edges is not None
         speed = obs.speed[rows][ee]
         model = Turn.from_state(
-            r[ee, mm], obs.intruder_velocity[rows][ee, mm], obs.intruder_acceleration[rows][ee, mm]
+            r[ee, mm], obs.intruder_velocity[rows][ee, mm], self._acc[rows][ee, mm]
         )
         to_goal = obs.goal[rows][ee] - obs.position[rows][ee]
         span = np.minimum(np.sqrt(np.sum(to_goal**2, -1)) / speed, self.params.turn_horizon_s)
