@@ -15,10 +15,24 @@ import sys
 from collections.abc import Sequence
 
 from uavoid import __version__
-from uavoid.errors import UavoidError
+from uavoid.errors import InputError, UavoidError
 
 # sub-command modules, in the order ``uavoid --help`` lists them
 _COMMANDS = ("conflicts", "scenarios", "run", "paper", "optimal", "compare")
+
+
+def name_list(text: str, field: str) -> list[str]:
+    """A comma-separated list of names ("paper,near-optimal"), none of them empty.
+
+    Raises
+    ------
+    InputError
+        Naming ``field`` when the list is empty or has an empty name.
+    """
+    items = [x.strip() for x in text.split(",")]
+    if not items or any(not x for x in items):
+        raise InputError("expected a comma-separated list of names", field=field, value=text)
+    return items
 
 
 class _Parser(argparse.ArgumentParser):

@@ -18,6 +18,7 @@ import json
 import sys
 from typing import Any
 
+from uavoid.cli import name_list
 from uavoid.errors import InputError
 
 __all__ = ["DEFAULT_LAWS", "DEFAULT_OUT", "register", "run"]
@@ -27,13 +28,6 @@ DEFAULT_LAWS = "paper,near-optimal"
 DEFAULT_SUITE = "random"
 DEFAULT_N = 200
 DEFAULT_SEED = 1
-
-
-def _names(text: str, field: str) -> list[str]:
-    items = [x.strip() for x in text.split(",")]
-    if any(not x for x in items):
-        raise InputError("expected a comma-separated list of names", field=field, value=text)
-    return items
 
 
 def register(subparsers: Any) -> None:
@@ -119,7 +113,7 @@ def _scenarios(args: argparse.Namespace) -> tuple[list[Any], dict[str, Any]]:
                 field="--scenarios",
                 value=args.scenarios,
             )
-        ids = _names(args.scenarios, "--scenarios")
+        ids = name_list(args.scenarios, "--scenarios")
         return [load_scenario(i) for i in ids], {"scenarios": ids}
     suite = DEFAULT_SUITE if args.suite is None else args.suite
     n = DEFAULT_N if args.n is None else args.n
@@ -147,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
     from uavoid.plot.campaign import campaign_figures
     from uavoid.study.report import prepare_out_dir
 
-    laws = check_laws(_names(args.laws, "--laws"))
+    laws = check_laws(name_list(args.laws, "--laws"))
     if args.optimal and importlib.util.find_spec("casadi") is None:
         raise InputError(
             "needs CasADi: pip install 'uavoid[optimal]'", field="--optimal", value=True

@@ -14,19 +14,13 @@ import argparse
 import sys
 from typing import Any
 
+from uavoid.cli import name_list
 from uavoid.errors import InputError
 from uavoid.units import parse_quantity
 
 __all__ = ["DEFAULT_OUT", "register", "run"]
 
 DEFAULT_OUT = "results/paper"
-
-
-def _names(text: str, field: str) -> list[str]:
-    items = [x.strip() for x in text.split(",")]
-    if not items or any(not x for x in items):
-        raise InputError("expected a comma-separated list of names", field=field, value=text)
-    return items
 
 
 def register(subparsers: Any) -> None:
@@ -83,8 +77,8 @@ def run(args: argparse.Namespace) -> int:
     from uavoid.study import run_study, write_study
     from uavoid.study.report import prepare_out_dir
 
-    laws = None if args.laws is None else _names(args.laws, "--laws")
-    scenarios = None if args.scenarios is None else _names(args.scenarios, "--scenarios")
+    laws = None if args.laws is None else name_list(args.laws, "--laws")
+    scenarios = None if args.scenarios is None else name_list(args.scenarios, "--scenarios")
     dt = None if args.dt is None else parse_quantity(args.dt, "time", field="--dt")
     if dt is not None and dt <= 0:
         raise InputError("must be positive", field="--dt", value=args.dt)

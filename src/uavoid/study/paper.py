@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 from uavoid.errors import InputError, UavoidError
 from uavoid.plot.trace import Trace
 from uavoid.scenario import Scenario
+from uavoid.sim.result import METRIC_KEYS
 
 __all__ = [
     "BASELINE_LAWS",
@@ -34,21 +35,6 @@ __all__ = [
 
 BASELINE_LAWS = frozenset({"goal"})
 """Registered laws that are references, not avoidance laws: left out by default."""
-
-METRIC_KEYS = (
-    "scenario",
-    "law",
-    "arrived",
-    "arrival_time_s",
-    "path_length_m",
-    "min_separation_m",
-    "min_separation_ratio",
-    "time_in_violation_s",
-    "turn_rate_sign_changes",
-    "turn_rate_total_variation",
-    "decision_time_median_us",
-)
-"""The simulator's metric keys, in the order of the tables."""
 
 OPTIMAL_KEYS = ("optimal_time_s", "time_over_optimal_pct")
 """Columns added to the summary when the minimum-time reference was computed."""
