@@ -73,27 +73,37 @@ def _say(message: str) -> None:
 
 
 class _Progress:
-    """Progress lines on stderr, with an estimate of the time left for the optima."""
+    """Progress lines on stderr, with an estimate of the time left for the optima.
+
+    The estimate is the mean time of the solves so far that were not read from
+    the cache, times the encounters left (an upper bound when some are cached).
+    """
 
     def __init__(self, label: str) -> None:
         self.label = label
-        self.t0 = time.perf_counter()
+        self.t_unit = time.perf_counter()
+        self.solved = 0
+        self.solve_s = 0.0
 
     def __call__(self, event: CampaignEvent) -> None:
+        now = time.perf_counter()
         if not event.message:
+            self.t_unit = now
             if event.stage == "simulate":
                 _say(f"{self.label}: simulating {event.label} ...")
             return
-        elapsed = time.perf_counter() - self.t0
         left = ""
-        if event.stage == "optimal" and event.done < event.total:
-            left = f", about {elapsed / event.done * (event.total - event.done) / 60:.0f} min left"
+        if event.stage == "optimal":
+            if "(cached)" not in event.message:
+                self.solved += 1
+                self.solve_s += now - self.t_unit
+            if self.solved and event.done < event.total:
+                mean = self.solve_s / self.solved
+                left = f", at most about {mean * (event.total - event.done) / 60:.0f} min left"
         _say(
             f"{self.label}: {event.stage} {event.done}/{event.total} {event.label}: "
             f"{event.message}{left}"
         )
-        if event.done == event.total:
-            self.t0 = time.perf_counter()
 
 
 def _verdict(name: str, value: float | None) -> str:
