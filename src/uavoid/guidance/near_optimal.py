@@ -286,6 +286,9 @@ class NearOptimal:
         """
         n, m = acc.shape
         k = tau.shape[1]
+        if not acc.any():  # all straight or static: no turn model needed
+            pos = r[:, None, :, :] + v[:, None, :, :] * tau[:, :, None, None]
+            return pos, np.broadcast_to(v[:, None, :, :], pos.shape)
         model = Turn.from_state(
             np.broadcast_to(r[:, None], (n, k, m, 2)).reshape(-1, 2),
             np.broadcast_to(v[:, None], (n, k, m, 2)).reshape(-1, 2),
