@@ -151,7 +151,7 @@ PINNED = {
     "paper-head-on": 183.86,
     "paper-crossing": 185.88,
     "paper-turning": 186.08,
-    "paper-cosine": 194.76,
+    "paper-cosine": 194.70,
 }
 
 

@@ -104,6 +104,11 @@ class NearOptimalParams:
         With no feasible heading, the edge keeping the largest least distance is
         still flown while that distance is at least this fraction of Rp (0.98);
         below it, or inside Rp, the fan recovery takes over.
+    replan_s : float
+        A full plan (every candidate, both sides) at least this often, s (1); in
+        between, the committed edge of a straight or static intruder is only
+        re-derived and checked, and a full plan is made at once if it is no
+        longer clear. 0 plans fully every step.
     deadband : float
         Commands smaller than this fraction of ``C`` are sent as 0, so numerical
         noise on a straight tangent is not a turn (1e-4).
@@ -119,6 +124,7 @@ class NearOptimalParams:
     turn_horizon_s: float = 120.0
     recovery_horizon_s: float = 60.0
     recovery_ratio: float = 0.98
+    replan_s: float = 1.0
     deadband: float = 1e-4
     turning_iterations: int = 8
 
@@ -161,6 +167,8 @@ class NearOptimal:
         self._edges: FloatArray | None = None  # last refined turning edges (E, M, 4)
         self._target = np.full(n_encounters, np.nan)  # last manoeuvre target
         self._acc = np.zeros((n_encounters, 0))  # this step's trusted accelerations
+        self._plan_k = np.zeros(n_encounters, dtype=np.int64)  # candidate being flown
+        self._plan_age = np.full(n_encounters, np.inf)  # s since the last full plan
 
     def command(self, obs: Observation) -> Command:
         """Turn-rate command for every encounter (see the module docstring)."""
@@ -208,11 +216,21 @@ class NearOptimal:
         if self._edges is None or self._edges.shape[:2] != (e, obs.n_intruders):
             self._edges = np.full((e, obs.n_intruders, 4), np.nan)
         self._edges[clear] = np.nan
+        # between full plans (every replan_s), a committed edge of a straight or static
+        # intruder is only tracked, and re-planned at once if it stops being clear
+        if todo.size and prm.replan_s > 0.0:
+            fresh = self._track(obs, todo, r[todo], floor[todo], ride[todo], chi_g[todo])
+            ok_t, tgt_t, nxt_t = fresh
+            kept = todo[ok_t]
+            target[kept], nxt_shift[kept] = tgt_t[ok_t], nxt_t[ok_t]
+            best[kept], side[kept] = self._plan_k[kept], self._side[kept]
+            todo = todo[~ok_t]
         if todo.size:
             sub = self._manoeuvre(
                 obs, todo, r[todo], dist[todo], floor[todo], ride[todo], chi_g[todo]
             )
             target[todo], nxt_shift[todo], best[todo], side[todo] = sub
+            self._plan_age[todo] = 0.0
 
         # dead-beat tracking with feed-forward: aim the heading at the end of the step at
         # the target seen from where the step ends, so a tangent is reached without
@@ -228,6 +246,8 @@ class NearOptimal:
         u = saturate(u, cmax)
 
         keep = obs.active
+        self._plan_k = np.where(keep, best, self._plan_k)
+        self._plan_age = np.where(keep, self._plan_age + obs.dt, self._plan_age)
         self._side = np.where(keep, side, self._side).astype(np.int8)
         self._target = np.where(keep & (best != 0), target, np.nan)
         conflict = (best != 0) & keep
@@ -297,6 +317,50 @@ class NearOptimal:
         t = np.broadcast_to(tau[:, :, None], (n, k, m)).reshape(-1)
         return model.position(t).reshape(n, k, m, 2), model.velocity(t).reshape(n, k, m, 2)
 
+    def _track(
+        self,
+        obs: Observation,
+        rows: NDArray[np.int64],
+        r: FloatArray,
+        floor: FloatArray,
+        ride: FloatArray,
+        chi_g: FloatArray,
+    ) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
+        """Re-derive the committed edge for ``rows`` without a full plan.
+
+        Only for an edge of a straight or static intruder, within ``replan_s`` of
+        the last full plan; the edge must still exist and be clear of every
+        intruder until its own is passed. Returns which rows were tracked, their
+        target heading and its change over the next step.
+        """
+        n = rows.size
+        k = self._plan_k[rows]
+        young = (k > 0) & (self._plan_age[rows] < self.params.replan_s)
+        j = np.maximum(k - 1, 0) // 4
+        idx = np.arange(n)
+        acc = self._acc[rows]
+        young &= acc[idx, j] == 0.0
+        if not young.any():
+            return young, np.zeros(n), np.zeros(n)
+        v = obs.intruder_velocity[rows]
+        speed = obs.speed[rows]
+        r_j = r[idx, j]
+        v_j = v[idx, j]
+        e, ok = cone_edges(r_j, v_j, speed, ride)  # (n, 4)
+        which = np.maximum(k - 1, 0) % 4
+        target = e[idx, which]
+        young &= ok[idx, which]
+        vel = speed[:, None] * np.stack([np.cos(target), np.sin(target)], axis=-1)
+        _, t_star = hmd_straight(r_j, v_j - vel, np.full(n, np.inf))
+        horizon = np.minimum(t_star, self.params.horizon_s)[:, None]
+        mask = obs.intruder_mask[rows]
+        dmin, _ = self._least_distance(r, v, acc, mask, vel[:, None, :], horizon)
+        young &= ((dmin[:, 0, :] >= floor) | ~mask).all(axis=1)
+        # the edge's rate of turn: where it will be seen from after one step
+        ahead = r_j + (v_j - vel) * obs.dt
+        e2, _ = cone_edges(ahead, v_j, speed, ride)
+        return young, target, _wrap(e2[idx, which] - target)
+
     def _manoeuvre(
         self,
         obs: Observation,
@@ -329,19 +393,20 @@ class NearOptimal:
         edges, edge_ok = cone_edges(r, v, speed[:, None], ride[:, None])  # (n, M, 4)
         edge_ok &= mask[:, :, None]
         # where the step ends if flown along each edge: the edges' rate of turn
-        ahead = (
-            r
-            + (
-                v
-                - speed[:, None, None]
-                * np.stack([np.cos(edges[..., 0]), np.sin(edges[..., 0])], -1)
-            )
-            * dt
-        )
-        edges2, _ = cone_edges(ahead, v, speed[:, None], ride[:, None])
-        shift = _wrap(edges2 - edges)
+        # where each edge is seen from after one step flown along it: its rate of turn
+        own_vel = speed[:, None, None, None] * np.stack([np.cos(edges), np.sin(edges)], -1)
+        ahead = r[:, :, None, :] + (v[:, :, None, :] - own_vel) * dt  # (n, M, 4, 2)
+        edges2, _ = cone_edges(
+            ahead,
+            np.broadcast_to(v[:, :, None, :], ahead.shape),
+            speed[:, None, None],
+            ride[:, None, None],
+        )  # (n, M, 4, 4): edge e of the step ahead is [..., e, e]
+        shift = _wrap(np.diagonal(edges2, axis1=-2, axis2=-1) - edges)
         turning = (self._acc[rows] != 0.0) & mask
         if turning.any():
+            # the straight-line rate of turn says nothing of a turning intruder's edge
+            shift = np.where(turning[:, :, None], 0.0, shift)
             edges, edge_ok = self._refine_turning(obs, rows, r, edges, edge_ok, turning, ride)
         k = 1 + 4 * m
         cand = np.concatenate([chi_g[:, None], edges.reshape(n, 4 * m)], axis=1)  # (n, K)
