@@ -241,6 +241,11 @@ class NearOptimal:
         p2 = p + np.stack([step * np.cos(psi + half), step * np.sin(psi + half)], axis=-1)
         g2 = obs.goal - p2
         target2 = np.where(best == 0, np.arctan2(g2[:, 1], g2[:, 0]), target + nxt_shift)
+        # the last few steps onto the goal point: the bearing swings as the point is
+        # passed, so hold a heading that is already nearly on it
+        final = (best == 0) & (dist_goal < 5.0 * speed * obs.dt)
+        final &= np.abs(_wrap(chi_g - psi)) < 0.05
+        target2 = np.where(final, psi, target2)
         u = _wrap(target2 - psi) / obs.dt
         u = np.where(np.abs(u) < prm.deadband * cmax, 0.0, u)
         u = saturate(u, cmax)
