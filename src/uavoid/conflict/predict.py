@@ -31,9 +31,8 @@ velocities, the guidance laws' left and right tangent headings) gives
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol, TypeVar, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -42,6 +41,7 @@ from uavoid.conflict.exact import DEFAULT_RESOLUTION, MAX_CELLS, exact_conflict,
 from uavoid.conflict.turning import _arc, _turn_rate, predict_turning
 from uavoid.errors import InputError
 from uavoid.motion.base import MotionModel
+from uavoid.registry import build, registrar
 
 __all__ = [
     "PREDICTORS",
@@ -125,23 +125,12 @@ class ConflictPredictor(Protocol):
         ...
 
 
-P = TypeVar("P", bound=type)
-
 PREDICTORS: dict[str, type] = {}
 """Registry of conflict-predictor classes by name ("paper", "exact")."""
 
 
-def register_predictor(name: str) -> Callable[[P], P]:
-    """Class decorator registering a conflict predictor under ``name``."""
-
-    def deco(cls: P) -> P:
-        if name in PREDICTORS:
-            raise ValueError(f"conflict predictor {name!r} registered twice")
-        PREDICTORS[name] = cls
-        cls.name = name  # type: ignore[attr-defined]
-        return cls
-
-    return deco
+register_predictor = registrar(PREDICTORS, "conflict predictor")
+"""Class decorator registering a conflict predictor under ``name``."""
 
 
 def make_predictor(name: str, **params: Any) -> ConflictPredictor:
@@ -152,10 +141,7 @@ def make_predictor(name: str, **params: Any) -> ConflictPredictor:
     InputError
         If no predictor of that name is registered.
     """
-    if name not in PREDICTORS:
-        known = ", ".join(sorted(PREDICTORS))
-        raise InputError(f"unknown method (known: {known})", field="method", value=name)
-    predictor: ConflictPredictor = PREDICTORS[name](**params)
+    predictor: ConflictPredictor = build(PREDICTORS, name, kind="method", field="method", **params)
     return predictor
 
 

@@ -13,14 +13,13 @@ starts a new batch.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol, TypeVar, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
-from uavoid.errors import InputError
+from uavoid.registry import build, registrar
 
 __all__ = [
     "LAWS",
@@ -136,23 +135,12 @@ class GuidanceLaw(Protocol):
         ...
 
 
-L = TypeVar("L", bound=type)
-
 LAWS: dict[str, type] = {}
 """Registry of guidance-law classes by name."""
 
 
-def register_law(name: str) -> Callable[[L], L]:
-    """Class decorator registering a guidance law under ``name``."""
-
-    def deco(cls: L) -> L:
-        if name in LAWS:
-            raise ValueError(f"guidance law {name!r} registered twice")
-        LAWS[name] = cls
-        cls.name = name  # type: ignore[attr-defined]
-        return cls
-
-    return deco
+register_law = registrar(LAWS, "guidance law")
+"""Class decorator registering a guidance law under ``name``."""
 
 
 def make_law(name: str, **params: Any) -> GuidanceLaw:
@@ -165,10 +153,7 @@ def make_law(name: str, **params: Any) -> GuidanceLaw:
     """
     import uavoid.guidance  # noqa: F401  (registers the built-in laws)
 
-    if name not in LAWS:
-        known = ", ".join(sorted(LAWS))
-        raise InputError(f"unknown guidance law (known: {known})", field="law", value=name)
-    law: GuidanceLaw = LAWS[name](**params)
+    law: GuidanceLaw = build(LAWS, name, kind="guidance law", field="law", **params)
     return law
 
 

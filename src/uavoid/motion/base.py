@@ -38,10 +38,10 @@ written; a bad unit raises :class:`~uavoid.errors.UnitError` naming it.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar, Protocol, Self, TypeVar, cast, runtime_checkable
+from typing import Any, ClassVar, Protocol, Self, cast, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -49,6 +49,7 @@ from numpy.typing import ArrayLike, NDArray
 from uavoid.angles import course_to_heading
 from uavoid.errors import InputError, ScenarioError
 from uavoid.motion.config import config_errors, read_config
+from uavoid.registry import registrar
 
 __all__ = [
     "MOTION_MODELS",
@@ -110,23 +111,12 @@ class ConfigurableModel(Protocol):
         ...
 
 
-M = TypeVar("M", bound=type)
-
 MOTION_MODELS: dict[str, type] = {}
 """Registry of motion-model classes by name (static, straight, turn, ...)."""
 
 
-def register_motion(name: str) -> Callable[[M], M]:
-    """Class decorator registering a motion model under ``name``."""
-
-    def deco(cls: M) -> M:
-        if name in MOTION_MODELS:
-            raise ValueError(f"motion model {name!r} registered twice")
-        MOTION_MODELS[name] = cls
-        cls.name = name  # type: ignore[attr-defined]
-        return cls
-
-    return deco
+register_motion = registrar(MOTION_MODELS, "motion model")
+"""Class decorator registering a motion model under ``name``."""
 
 
 def as_values(
