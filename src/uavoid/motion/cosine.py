@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar, Self
@@ -150,6 +150,27 @@ class CosineTurn(HeadingIntegrated):
     required_keys: ClassVar[frozenset[str]] = frozenset(
         {"position", "course", "speed", "amplitude", "period"}
     )
+
+    @classmethod
+    def concatenate(cls, models: Sequence[CosineTurn]) -> CosineTurn:
+        """One model of all the intruders of ``models``, in order (the simulator batches with it).
+
+        Examples
+        --------
+        >>> a = CosineTurn([0.0, 0.0], 0.0, 100.0, 2.0, 60.0)
+        >>> b = CosineTurn([5.0, 0.0], 1.0, 80.0, -1.0, 90.0, 0.5)
+        >>> both = CosineTurn.concatenate([a, b])
+        >>> both.n, bool(np.allclose(both.position(42.0)[1], b.position(42.0)[0]))
+        (2, True)
+        """
+        return cls(
+            np.concatenate([m.position0 for m in models]),
+            np.concatenate([m.heading0 for m in models]),
+            np.concatenate([m.speed for m in models]),
+            np.concatenate([m.amplitude for m in models]),
+            np.concatenate([m.period for m in models]),
+            np.concatenate([m.phase for m in models]),
+        )
 
     @classmethod
     def from_config(cls, cfg: Mapping[str, Any], *, field: str, base_dir: Path | None) -> Self:
