@@ -47,6 +47,7 @@ from uavoid.conflict.predict import (
     predict_conflicts,
     register_predictor,
 )
+from uavoid.conflict.turn_distance import least_distance_turn
 from uavoid.conflict.turning import (
     STRAIGHT_RADIUS,
     TurningConflict,
@@ -76,6 +77,7 @@ __all__ = [
     "horizontal_closure_rate",
     "horizontal_metrics",
     "horizontal_separation",
+    "least_distance_turn",
     "make_predictor",
     "natural_span",
     "predict_conflicts",
