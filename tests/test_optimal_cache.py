@@ -200,3 +200,39 @@ def test_result_fields_are_json_summary():
     assert r.require() == r.optimal_time_s
     assert math.isclose(r.t[-1], r.optimal_time_s)
     assert r.settings == NumericalSettings().as_dict()
+
+
+def test_cached_optimal_reads_without_solving(cache_env, tmp_path):
+    pytest.importorskip("uavoid.optimal.exact_static")
+    s = make(east=100)
+    assert api.cached_optimal(s) is None  # nothing solved yet, and nothing is solved now
+    first = solve_optimal(s)
+    hit = api.cached_optimal(s)
+    assert hit is not None and hit.from_cache and hit.optimal_time_s == first.optimal_time_s
+    # the same entry through the settings' mapping form; other settings or formulation miss
+    assert api.cached_optimal(s, settings=NumericalSettings().as_dict()) is not None
+    assert api.cached_optimal(s, settings=NumericalSettings(max_iter=7)) is None
+    assert api.cached_optimal(s, formulation="0") is None
+    assert api.cached_optimal(s, cache_dir=tmp_path / "elsewhere") is None
+    with pytest.raises(InputError, match="method"):
+        api.cached_optimal(s, method="magic")
+
+
+def test_outcomes_of_older_entries_still_load():
+    """Entries written before StartOutcome had ``stage`` and ``nodes`` read as full-mesh."""
+    from uavoid.optimal.numerical import StartOutcome
+
+    old = {
+        "label": "straight",
+        "converged": True,
+        "verified": True,
+        "time_s": 1.0,
+        "min_separation_m": None,
+        "goal_error_m": 0.0,
+        "iterations": 3,
+        "solve_time_s": 0.1,
+        "status": "Solve_Succeeded",
+        "subpoints": 4,
+    }
+    out = StartOutcome(**old)
+    assert out.stage == "full" and out.nodes is None

@@ -17,6 +17,7 @@ from uavoid.motion.base import Static, Straight
 from uavoid.optimal.numerical import (
     NumericalPath,
     NumericalSettings,
+    coarse_nodes,
     resolve_nodes,
     resolve_subpoints,
     run_multistart,
@@ -124,6 +125,15 @@ def test_node_and_subpoint_counts():
     assert resolve_subpoints(scenario(), NumericalSettings(subpoints=3), n) == 3
 
 
+def test_coarse_mesh_only_when_it_is_coarse():
+    s = scenario([Intruder("a", Straight([GOAL], -math.pi / 2, V))])
+    n = resolve_nodes(s, NumericalSettings())
+    assert coarse_nodes(s, NumericalSettings(), n) == math.ceil(1.25 * STRAIGHT_TIME / 3.0)
+    assert coarse_nodes(s, NumericalSettings(coarse_node_spacing_s=None), n) is None
+    # a fixed small N: the coarse mesh would not have half as many intervals, one stage
+    assert coarse_nodes(s, FAST, resolve_nodes(s, FAST)) is None
+
+
 @pytest.mark.parametrize(
     ("name", "value"),
     [
@@ -133,6 +143,14 @@ def test_node_and_subpoint_counts():
         ("separation_tolerance_m", 0.0),
         ("lateral_offsets", ()),
         ("max_iter", -1),
+        ("coarse_node_spacing_s", 0.0),
+        ("coarse_subpoints", 0),
+        ("coarse_max_iter", 0),
+        ("coarse_tol", -1e-6),
+        ("refine_best", 0),
+        ("refine_window", -0.1),
+        ("refine_mu_init", 0.0),
+        ("refine_max_iter", 0),
     ],
 )
 def test_settings_are_validated(name, value):
@@ -267,3 +285,22 @@ def test_no_solution_is_raised_not_returned(casadi):
     assert not any(o.verified for o in report.outcomes)
     with pytest.raises(NoSolutionError, match="none verified"):
         solve_numerical(s, tight)
+
+
+@pytest.mark.optimal
+@pytest.mark.slow
+@pytest.mark.parametrize("case", ["paper-crossing", "paper-static-multi"])
+def test_coarse_to_fine_agrees_with_every_start_on_the_full_mesh(casadi, case):
+    """The two-stage default finds the single-stage optimum (or a faster verified one)."""
+    s = load_scenario(case)
+    two = solve_numerical(s)
+    one = solve_numerical(s, NumericalSettings(coarse_node_spacing_s=None))
+    t2, t1 = best(two).time_s, best(one).time_s
+    assert t2 <= t1 * (1 + 1e-4), (t2, t1)
+    stages = [o.stage for o in two.outcomes]
+    assert stages.count("coarse") == len(one.outcomes)  # every start, on the coarse mesh
+    assert 1 <= stages.count("refined") and best(two).stage == "refined"
+    assert not any(o.verified for o in two.outcomes if o.stage == "coarse")
+    assert all(o.nodes == two.nodes for o in two.outcomes if o.stage != "coarse")
+    assert all(o.stage == "full" for o in one.outcomes)
+    assert two.verification.min_separation_m >= s.safety_radius - 0.1

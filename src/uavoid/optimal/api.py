@@ -19,6 +19,7 @@ import math
 import os
 import sys
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from typing import TYPE_CHECKING, Any
 
@@ -44,7 +45,7 @@ from uavoid.optimal.numerical import (
 if TYPE_CHECKING:
     from uavoid.scenario import Scenario
 
-__all__ = ["METHODS", "OptimalResult", "solve_optimal"]
+__all__ = ["METHODS", "OptimalResult", "cached_optimal", "solve_optimal"]
 
 FloatArray = NDArray[np.float64]
 
@@ -425,6 +426,64 @@ def _solve_numerical(
     )
 
 
+def _result_key(
+    scenario: Scenario, method: str, settings: Mapping[str, Any], formulation: str
+) -> str:
+    return cache_key(
+        scenario.content_hash(),
+        method,
+        {"settings": dict(settings), "formulation": formulation, "uavoid": __version__},
+    )
+
+
+def _load(store: SolutionCache, key: str) -> OptimalResult | None:
+    entry = store.load(key)
+    if entry is None:
+        return None
+    try:
+        return OptimalResult._from_entry(*entry)
+    except (TypeError, KeyError, ValueError):
+        return None  # an entry of another layout: a miss
+
+
+def cached_optimal(
+    scenario: Scenario,
+    *,
+    method: str = "auto",
+    settings: NumericalSettings | Mapping[str, Any] | None = None,
+    formulation: str = FORMULATION_VERSION,
+    cache_dir: str | os.PathLike[str] | None = None,
+) -> OptimalResult | None:
+    """The cached result of a solve, or None; never solves.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    method : {"auto", "exact-static", "numerical"}
+    settings : NumericalSettings or mapping, optional
+        The settings the entry was solved with (defaults otherwise). A mapping is
+        taken as :meth:`NumericalSettings.as_dict` of some (possibly older)
+        version of the settings, so entries of earlier defaults can be read.
+    formulation : str
+        The formulation version the entry was solved with.
+    cache_dir : str or Path, optional
+        As for :func:`solve_optimal`.
+
+    Returns
+    -------
+    OptimalResult or None
+    """
+    if method not in METHODS:
+        raise InputError(f"must be one of {', '.join(METHODS)}", field="method", value=method)
+    if method == "auto":
+        method = "exact-static" if _single_static(scenario) is not None else "numerical"
+    if settings is None or isinstance(settings, NumericalSettings):
+        meta = (settings or NumericalSettings()).as_dict()
+    else:
+        meta = dict(settings)
+    return _load(SolutionCache(cache_dir), _result_key(scenario, method, meta, formulation))
+
+
 def solve_optimal(
     scenario: Scenario,
     *,
@@ -496,22 +555,11 @@ def solve_optimal(
             value=method,
         )
     store = SolutionCache(cache_dir) if cache else None
-    key = cache_key(
-        scenario.content_hash(),
-        method,
-        {
-            "settings": settings.as_dict(),
-            "formulation": FORMULATION_VERSION,
-            "uavoid": __version__,
-        },
-    )
+    key = _result_key(scenario, method, settings.as_dict(), FORMULATION_VERSION)
     if store is not None:
-        entry = store.load(key)
-        if entry is not None:
-            try:
-                return OptimalResult._from_entry(*entry)
-            except (TypeError, KeyError, ValueError):
-                pass  # an entry of another layout: solve again
+        cached = _load(store, key)
+        if cached is not None:
+            return cached
     try:
         check_feasible_start(scenario)
     except NoSolutionError as err:

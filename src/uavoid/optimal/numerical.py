@@ -18,9 +18,12 @@ where ``sin z / z`` cannot be evaluated). The intruders enter through their
 positions at the times ``t = (k + j / M) h``, which depend on ``T``:
 
 * ``static``, ``straight`` and ``turn`` models are written in closed form;
-* every other model (cosine turn, table turn, recorded track, ...) is sampled
-  from its own ``position`` method every ``sample_dt_s`` seconds over
-  ``[0, max_time]`` and enters as a cubic B-spline interpolant of ``t``.
+* a cosine turn as its drift plus a short Fourier series in ``t`` (its heading is
+  periodic), used when that matches the model within 1e-6 m over
+  ``[0, max_time]``;
+* every other model (table turn, recorded track, ...) is sampled from its own
+  ``position`` method every ``sample_dt_s`` seconds over ``[0, max_time]`` and
+  enters as a cubic B-spline interpolant of ``t``.
 
 The squared distance to every intruder is kept above ``(Rp + margin)^2`` at every
 node and at ``M - 1`` points inside every interval (on the exact arc). Lengths are
@@ -37,21 +40,29 @@ must keep ``min separation >= Rp - separation_tolerance_m`` (0.1 m, far inside t
 of the goal point. A converged start that fails only the separation check is
 solved again, warm, with twice as many sub-points (``refine_rounds`` times).
 
-Multi-start
------------
+Multi-start, coarse to fine
+---------------------------
 The problem is not convex (each intruder can be passed on either side), so
 several initial guesses are solved and the best verified one wins: a pursuit of
 the goal ("straight"), passes left and right of each intruder that comes near the
 straight path at several lateral offsets, every left/right combination for several
 intruders (up to ``max_starts``), and any warm start the caller passes (the exact
-static optimum, for one static obstacle). Every start's outcome is reported.
+static optimum, for one static obstacle).
+
+The generated guesses are first solved on a coarse mesh (``coarse_node_spacing_s``,
+``coarse_subpoints``, at most ``coarse_max_iter`` iterations); the fastest
+``refine_best`` distinct converged coarse solutions (and any within
+``refine_window`` of the fastest) are then solved on the full mesh, warm-started
+from the coarse ones. Only full-mesh solutions are verified and can win; if none
+verifies, every guess is solved on the full mesh. Every solve's outcome (its
+``stage``) is reported.
 
 Node count
 ----------
 ``N = ceil(T_est / node_spacing_s)`` clipped to ``[min_nodes, max_nodes]``, where
 ``T_est`` is 1.25 times the straight-line time (start to goal at ``V``); ``nodes``
-fixes ``N``. With the default 0.5 s spacing the paper's scenarios get N of about
-370, and the arrival time is within 0.01 % of the exact optimum (see
+fixes ``N``. With the default 1 s spacing the paper's scenarios get N = 226, and
+the arrival time is within 0.01 % of the exact optimum (see
 ``benchmarks/refinement_study.py``).
 """
 
@@ -60,7 +71,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
@@ -82,6 +93,7 @@ __all__ = [
     "Verification",
     "WarmStart",
     "check_feasible_start",
+    "coarse_nodes",
     "resolve_nodes",
     "resolve_subpoints",
     "run_multistart",
@@ -93,7 +105,7 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-FORMULATION_VERSION = "1"
+FORMULATION_VERSION = "2"
 """Changes whenever the formulation changes what a solve returns (part of the cache key)."""
 
 _SINC_SERIES = 1e-6
@@ -152,6 +164,32 @@ class NumericalSettings:
     refine_rounds : int
         How many times a converged start that fails the separation check is
         solved again with twice the sub-points.
+    coarse_node_spacing_s : float or None
+        Flight time per interval of the coarse mesh on which every generated start
+        is solved first, s; ``None`` solves every start on the full mesh (one
+        stage). The coarse stage is skipped when its mesh would not have at most
+        half the full mesh's intervals (e.g. a small fixed ``nodes``).
+    coarse_subpoints : int
+        Separation points per interval on the coarse mesh (fixed, >= 1).
+    coarse_max_iter : int
+        IPOPT iteration limit per coarse solve (a start that does not converge
+        by then is abandoned).
+    coarse_tol : float
+        IPOPT tolerance of the coarse solves.
+    refine_best : int
+        How many distinct converged coarse solutions (fastest first; distinct
+        passing sides or times) are solved again on the full mesh, warm-started
+        from the coarse one. More are refined while none of them verifies; if
+        none verifies at all, every start is solved on the full mesh.
+    refine_window : float
+        Every distinct coarse solution within this fraction of the fastest coarse
+        time is refined too, on top of ``refine_best``.
+    refine_mu_init : float or None
+        IPOPT's initial barrier parameter for the full-mesh solves warm-started
+        from a coarse solution (None: IPOPT's default 0.1).
+    refine_max_iter : int
+        IPOPT iteration limit of those warm solves; one that does not converge
+        is solved again from the same guess with IPOPT's defaults and ``max_iter``.
     """
 
     nodes: int | None = None
@@ -169,9 +207,27 @@ class NumericalSettings:
     max_iter: int = 1500
     tol: float = 1e-9
     refine_rounds: int = 2
+    coarse_node_spacing_s: float | None = 3.0
+    coarse_subpoints: int = 4
+    coarse_max_iter: int = 300
+    coarse_tol: float = 1e-6
+    refine_best: int = 3
+    refine_window: float = 0.002
+    refine_mu_init: float | None = 1e-5
+    refine_max_iter: int = 300
 
     def __post_init__(self) -> None:
-        for name in ("nodes", "min_nodes", "max_nodes", "subpoints", "max_starts"):
+        for name in (
+            "nodes",
+            "min_nodes",
+            "max_nodes",
+            "subpoints",
+            "max_starts",
+            "coarse_subpoints",
+            "refine_best",
+            "coarse_max_iter",
+            "refine_max_iter",
+        ):
             value = getattr(self, name)
             if value is None and name == "nodes":
                 continue
@@ -190,8 +246,13 @@ class NumericalSettings:
             "verify_dt_s",
             "sample_dt_s",
             "tol",
+            "coarse_node_spacing_s",
+            "coarse_tol",
+            "refine_mu_init",
         ):
             value = getattr(self, name)
+            if value is None and name in ("coarse_node_spacing_s", "refine_mu_init"):
+                continue
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise InputError("must be a positive finite number", field=name, value=value)
         if not (math.isfinite(self.separation_margin_m) and self.separation_margin_m >= 0):
@@ -199,6 +260,10 @@ class NumericalSettings:
                 "must be a finite number >= 0",
                 field="separation_margin_m",
                 value=self.separation_margin_m,
+            )
+        if not (math.isfinite(self.refine_window) and self.refine_window >= 0):
+            raise InputError(
+                "must be a finite number >= 0", field="refine_window", value=self.refine_window
             )
         if not self.lateral_offsets or any(
             not (math.isfinite(k) and k > 0) for k in self.lateral_offsets
@@ -304,6 +369,12 @@ class StartOutcome:
         IPOPT's return status of the last round.
     subpoints : int
         Sub-points per interval of the last round.
+    stage : str
+        "full" (solved on the full mesh from the start itself), "coarse" (on the
+        coarse mesh: never verified, only a guess for the full mesh) or "refined"
+        (on the full mesh, warm-started from the coarse solution of the same label).
+    nodes : int or None
+        Intervals of the mesh it was solved on (None in entries older than the field).
     """
 
     label: str
@@ -316,6 +387,8 @@ class StartOutcome:
     solve_time_s: float
     status: str
     subpoints: int
+    stage: str = "full"
+    nodes: int | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-able mapping of the outcome."""
@@ -454,6 +527,12 @@ def sample_path(path: NumericalPath, speed: float, dt: float) -> tuple[FloatArra
     n = max(math.floor(total / dt), 0) + 1
     ts: FloatArray = np.arange(n, dtype=np.float64) * dt
     ts = np.concatenate([ts[ts < total - 1e-9], [total]]).astype(float)
+    pos, _ = _pose_at(path, speed, ts)
+    return ts, pos
+
+
+def _pose_at(path: NumericalPath, speed: float, ts: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Positions (K, 2) and headings (K,) on a path's exact arcs at times ``ts`` (K,)."""
     k = np.clip(np.searchsorted(path.t, ts, side="right") - 1, 0, path.u.size - 1)
     s = ts - path.t[k]
     uk = path.u[k]
@@ -461,7 +540,7 @@ def sample_path(path: NumericalPath, speed: float, dt: float) -> tuple[FloatArra
     chord = speed * s * _sinc_np(half)
     mid = path.psi[k] + half
     pos = np.stack([path.x[k] + chord * np.cos(mid), path.y[k] + chord * np.sin(mid)], axis=-1)
-    return ts, pos
+    return pos, path.psi[k] + uk * s
 
 
 def verify_path(
@@ -691,7 +770,6 @@ class _IntruderTerm:
         self, ca: Any, model: MotionModel, sc: _Scaling, t_max: float, sample_dt: float
     ) -> None:
         self.kind: str
-        self.needs_mx = False
         if type(model) is Static:
             self.kind = "static"
             self.p0 = np.asarray(model.position0[0]) / sc.length
@@ -702,9 +780,11 @@ class _IntruderTerm:
             self.psi0 = float(m.heading0[0])
             self.v = float(m.speed[0]) * sc.time / sc.length
             self.w = float(m.turn_rate[0]) * sc.time
+        elif (series := _fourier_series(model, t_max, sc)) is not None:
+            self.kind = "periodic"
+            self.p0, self.drift, self.omega, self.cos_k, self.sin_k = series
         else:
             self.kind = "sampled"
-            self.needs_mx = True
             n = max(math.ceil(t_max / sample_dt), 3)
             grid = np.linspace(0.0, t_max, n + 1)
             q = np.asarray(model.position(grid[:, None]), dtype=float)[:, 0, :] / sc.length
@@ -723,9 +803,77 @@ class _IntruderTerm:
             chord = self.v * t * (_sinc(ca, half) if self.w != 0.0 else 1.0)
             mid = self.psi0 + half
             return self.p0[0] + chord * ca.cos(mid), self.p0[1] + chord * ca.sin(mid)
+        if self.kind == "periodic":
+            qx, qy = self.p0[0] + self.drift[0] * t, self.p0[1] + self.drift[1] * t
+            for k in range(self.cos_k.shape[0]):
+                ck, sk = ca.cos((k + 1) * self.omega * t), ca.sin((k + 1) * self.omega * t)
+                qx = qx + self.cos_k[k, 0] * ck + self.sin_k[k, 0] * sk
+                qy = qy + self.cos_k[k, 1] * ck + self.sin_k[k, 1] * sk
+            return qx, qy
         fx = self.fx.map(count)
         fy = self.fy.map(count)
         return fx(t), fy(t)
+
+
+_FOURIER_SAMPLES = 1024
+_FOURIER_MAX_TERMS = 48
+_FOURIER_TOLERANCE_M = 1e-6
+
+
+def _fourier_series(
+    model: MotionModel, t_max: float, sc: _Scaling
+) -> tuple[FloatArray, FloatArray, float, FloatArray, FloatArray] | None:
+    """A periodic-heading model (cosine turn) as drift plus a short Fourier series.
+
+    The heading of a :class:`~uavoid.motion.cosine.CosineTurn` has period ``P``,
+    so its position is ``p(0) + D t / P`` plus a smooth periodic part whose
+    Fourier coefficients fall off exponentially; a few terms of ``cos k w t``
+    and ``sin k w t`` are a closed form that is much cheaper for IPOPT than a
+    B-spline. Used only when it matches the model within 1e-6 m over
+    ``[0, t_max]`` (checked on a 0.05 s grid); None otherwise (the caller then
+    samples a B-spline).
+
+    Returns scaled ``(p0, drift per scaled time, omega per scaled time,
+    cos coefficients (K, 2), sin coefficients (K, 2))``.
+    """
+    from uavoid.motion.cosine import CosineTurn
+
+    if type(model) is not CosineTurn or model.n != 1:
+        return None
+    period = float(model.period[0])
+    if not (math.isfinite(period) and 0.0 < period <= 1e6):
+        return None
+    tau = np.arange(_FOURIER_SAMPLES) * (period / _FOURIER_SAMPLES)
+    p0 = np.asarray(model.position0[0], dtype=float)
+    drift = (np.asarray(model.position([[period]]), dtype=float)[0, 0] - p0) / period
+    rest = (
+        np.asarray(model.position(tau[:, None]), dtype=float)[:, 0, :] - p0 - tau[:, None] * drift
+    )
+    c = np.fft.rfft(rest, axis=0) / _FOURIER_SAMPLES  # (S/2 + 1, 2)
+    mag = np.abs(c[1:]).max(axis=1)
+    tail = np.cumsum(mag[::-1])[::-1]  # tail[k]: sum of |c| from term k + 1 on
+    small = np.flatnonzero(2.0 * tail < 0.1 * _FOURIER_TOLERANCE_M)
+    terms = int(small[0]) if small.size else mag.size
+    if terms > _FOURIER_MAX_TERMS:
+        return None
+    a = 2.0 * c[1 : terms + 1].real  # cos coefficients
+    b = -2.0 * c[1 : terms + 1].imag  # sin coefficients
+    offset = c[0].real  # the mean of the periodic part
+    omega = 2.0 * math.pi / period
+    grid = np.arange(0.0, t_max + 0.05, 0.05)
+    k = np.arange(1, terms + 1)
+    arg = omega * grid[:, None] * k[None, :]
+    approx = p0 + offset + grid[:, None] * drift + np.cos(arg) @ a + np.sin(arg) @ b
+    truth = np.asarray(model.position(grid[:, None]), dtype=float)[:, 0, :]
+    if not np.all(np.abs(approx - truth) <= _FOURIER_TOLERANCE_M):
+        return None
+    return (
+        (p0 + offset) / sc.length,
+        drift * sc.time / sc.length,
+        omega * sc.time,
+        a / sc.length,
+        b / sc.length,
+    )
 
 
 class _Problem:
@@ -742,7 +890,9 @@ class _Problem:
             for intr in scenario.intruders
             for model in _flatten(intr.motion)
         ]
-        sym = ca.MX if any(tm.needs_mx for tm in terms) else ca.SX
+        # MX graphs throughout: an SX graph of the full mesh takes seconds to build
+        # (its exact Hessian) and is not faster to evaluate at these sizes
+        sym = ca.MX
         tf = sym.sym("T")
         xs = sym.sym("X", 3, n + 1)
         us = sym.sym("U", 1, n)
@@ -791,7 +941,10 @@ class _Problem:
             "ipopt.acceptable_iter": 10,
             "error_on_fail": False,
         }
-        self.solver = ca.nlpsol("uavoid_optimal", "ipopt", nlp, opts)
+        self._nlp, self._opts = nlp, opts
+        self._solvers: dict[bool, Any] = {}  # built on first use (seconds for a large SX graph)
+        self.warm_mu_init = settings.refine_mu_init
+        self.warm_max_iter = settings.refine_max_iter
         n_eq = 3 * n + 2
         self.lbg = np.concatenate([np.zeros(n_eq), np.zeros(n_sep)])
         self.ubg = np.concatenate([np.zeros(n_eq), np.full(n_sep, np.inf)])
@@ -836,10 +989,22 @@ class _Problem:
             w[1 + 3 * (n + 1) :] / sc.time,
         )
 
-    def solve(self, w0: FloatArray) -> tuple[FloatArray, bool, str, int]:
-        """Solve from ``w0``: (solution, converged, status, iterations)."""
-        sol = self.solver(x0=w0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
-        stats = self.solver.stats()
+    def solve(self, w0: FloatArray, *, warm: bool = False) -> tuple[FloatArray, bool, str, int]:
+        """Solve from ``w0``: (solution, converged, status, iterations).
+
+        ``warm`` (a guess that is already close to a solution) starts IPOPT's
+        barrier parameter at ``refine_mu_init`` instead of its default 0.1.
+        """
+        warm = warm and self.warm_mu_init is not None
+        if warm not in self._solvers:
+            opts = dict(self._opts)
+            if warm:
+                opts["ipopt.mu_init"] = self.warm_mu_init
+                opts["ipopt.max_iter"] = self.warm_max_iter
+            self._solvers[warm] = self.ca.nlpsol("uavoid_optimal", "ipopt", self._nlp, opts)
+        solver = self._solvers[warm]
+        sol = solver(x0=w0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
+        stats = solver.stats()
         status = str(stats.get("return_status", "unknown"))
         ok = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
         return np.asarray(sol["x"]).ravel(), ok, status, int(stats.get("iter_count", 0))
@@ -934,6 +1099,180 @@ def resolve_subpoints(scenario: Scenario, settings: NumericalSettings, nodes: in
     return int(min(max(m, settings.subpoints), 64))
 
 
+def coarse_nodes(scenario: Scenario, settings: NumericalSettings, nodes: int) -> int | None:
+    """Intervals of the coarse mesh, or None when the solve has one stage.
+
+    ``ceil(1.25 * straight-line time / coarse_node_spacing_s)``, at least 10;
+    None when ``coarse_node_spacing_s`` is None or that is more than half of
+    ``nodes`` (the full mesh).
+    """
+    if settings.coarse_node_spacing_s is None:
+        return None
+    dist = float(np.hypot(*(scenario.goal - scenario.position)))
+    n = max(math.ceil(1.25 * dist / scenario.speed / settings.coarse_node_spacing_s), 10)
+    return n if 2 * n <= nodes else None
+
+
+def _sides(scenario: Scenario, path: NumericalPath) -> tuple[int, ...]:
+    """Which side each intruder is passed on: +1 left, -1 right, 0 not near (> 3 Rp)."""
+    if not scenario.intruders or path.t.size < 2:
+        return ()
+    ts = np.linspace(0.0, path.time_s, 4 * path.u.size + 1)
+    pos, psi = _pose_at(path, scenario.speed, ts)
+    q = scenario.traffic.position(ts[:, None])  # (K, n, 2)
+    d = q - pos[:, None, :]
+    dist = np.hypot(d[..., 0], d[..., 1])
+    k = dist.argmin(axis=0)
+    j = np.arange(dist.shape[1])
+    cross = np.cos(psi[k]) * d[k, j, 1] - np.sin(psi[k]) * d[k, j, 0]
+    # the intruder on the right of the ownship at the closest approach: passed left of it
+    side = np.where(cross < 0.0, 1, -1)
+    near = dist[k, j] < 3.0 * scenario.safety_radius
+    return tuple(int(v) for v in np.where(near, side, 0))
+
+
+def _regrid(path: NumericalPath, speed: float, label: str, n: int, c: float) -> _Guess:
+    """A solved path (any mesh) as a guess on ``n`` intervals: its exact arcs at the new nodes."""
+    tn = np.linspace(0.0, path.time_s, n + 1)
+    pos, psi = _pose_at(path, speed, tn)
+    u = np.clip(np.diff(psi) / (path.time_s / n), -c, c)
+    return _Guess(label, path.time_s, pos[:, 0], pos[:, 1], psi, u)
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    """A converged coarse solution, as a guess for the full mesh."""
+
+    label: str
+    time_s: float
+    sides: tuple[int, ...]
+    path: NumericalPath
+
+
+def _distinct(cands: Sequence[_Candidate]) -> list[_Candidate]:
+    """Fastest first, without repeats of one local optimum.
+
+    Two coarse solutions are taken for the same optimum when their times agree
+    within 1e-6 (relative), or within 1e-4 and they pass every intruder on the
+    same side. Equal sides alone are not enough: one side pattern can hold
+    optima seconds apart (e.g. before or after a moving intruder).
+    """
+    out: list[_Candidate] = []
+    for cand in sorted(cands, key=lambda c: c.time_s):
+        if any(
+            abs(o.time_s - cand.time_s) <= (1e-4 if o.sides == cand.sides else 1e-6) * o.time_s
+            for o in out
+        ):
+            continue
+        out.append(cand)
+    return out
+
+
+class _Runner:
+    """Solves guesses on one mesh size or another and keeps every outcome and the best."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        settings: NumericalSettings,
+        sc: _Scaling,
+        n: int,
+        total: int,
+        progress: ProgressCallback | None,
+    ) -> None:
+        self.scenario, self.settings, self.sc, self.n = scenario, settings, sc, n
+        self.total, self.progress = total, progress
+        self.problems: dict[tuple[int, int], _Problem] = {}
+        self.outcomes: list[StartOutcome] = []
+        self.best: tuple[float, int, NumericalPath, Verification] | None = None
+        self.m_auto = resolve_subpoints(scenario, settings, n)
+        self.coarse_settings = replace(
+            settings, max_iter=settings.coarse_max_iter, tol=settings.coarse_tol
+        )
+
+    def problem(self, n: int, m: int, settings: NumericalSettings) -> _Problem:
+        if (n, m) not in self.problems:
+            self.problems[n, m] = _Problem(self.scenario, n, m, settings, self.sc)
+        return self.problems[n, m]
+
+    def _record(self, outcome: StartOutcome) -> None:
+        self.outcomes.append(outcome)
+        if self.progress is not None:
+            self.total = max(self.total, len(self.outcomes))
+            self.progress(len(self.outcomes), self.total, outcome)
+
+    def full(self, guess: _Guess, stage: str = "full") -> bool:
+        """Solve on the full mesh (refining the sub-points as needed); True if verified."""
+        scenario, settings = self.scenario, self.settings
+        ts = time.perf_counter()
+        m = self.m_auto
+        prob = self.problem(self.n, m, settings)
+        w, ok, status, iters = prob.solve(prob.pack(guess), warm=stage == "refined")
+        if not ok and stage == "refined" and settings.refine_mu_init is not None:
+            w, ok, status, more = prob.solve(prob.pack(guess))  # cold, IPOPT's defaults
+            iters += more
+        sol, path, ver = _evaluate(scenario, prob, w, settings)
+        rounds = 0
+        while ok and ver is not None and not ver.ok and rounds < settings.refine_rounds:
+            if ver.goal_error_m > settings.goal_tolerance_m:
+                break  # not a separation problem: more sub-points would not help
+            rounds += 1
+            m *= 2
+            prob = self.problem(self.n, m, settings)
+            w, ok, status, more = prob.solve(prob.pack(sol))
+            iters += more
+            sol, path, ver = _evaluate(scenario, prob, w, settings)
+        verified = ok and ver is not None and ver.ok
+        index = len(self.outcomes)
+        self._record(
+            StartOutcome(
+                label=guess.label,
+                converged=ok,
+                verified=verified,
+                time_s=sol.t_final if ver is not None else None,
+                min_separation_m=ver.min_separation_m if ver and scenario.intruders else None,
+                goal_error_m=ver.goal_error_m if ver is not None else None,
+                iterations=iters,
+                solve_time_s=time.perf_counter() - ts,
+                status=status,
+                subpoints=m,
+                stage=stage,
+                nodes=self.n,
+            )
+        )
+        if verified and ver is not None and (self.best is None or sol.t_final < self.best[0]):
+            self.best = (sol.t_final, index, path, ver)
+        return verified
+
+    def coarse(self, guess: _Guess, n: int) -> _Candidate | None:
+        """Solve on the coarse mesh; the candidate if IPOPT converged."""
+        scenario, cs = self.scenario, self.coarse_settings
+        ts = time.perf_counter()
+        m = self.settings.coarse_subpoints
+        prob = self.problem(n, m, cs)
+        w, ok, status, iters = prob.solve(prob.pack(guess))
+        sol, path, ver = _evaluate(scenario, prob, w, cs)
+        self._record(
+            StartOutcome(
+                label=guess.label,
+                converged=ok,
+                verified=False,
+                time_s=sol.t_final if ver is not None else None,
+                min_separation_m=ver.min_separation_m if ver and scenario.intruders else None,
+                goal_error_m=ver.goal_error_m if ver is not None else None,
+                iterations=iters,
+                solve_time_s=time.perf_counter() - ts,
+                status=status,
+                subpoints=m,
+                stage="coarse",
+                nodes=n,
+            )
+        )
+        if not ok or ver is None:
+            return None
+        return _Candidate(guess.label, sol.t_final, _sides(scenario, path), path)
+
+
 def run_multistart(
     scenario: Scenario,
     settings: NumericalSettings | None = None,
@@ -942,6 +1281,15 @@ def run_multistart(
     progress: ProgressCallback | None = None,
 ) -> MultiStartReport:
     """Solve from every initial guess and keep the fastest verified solution.
+
+    Warm starts are solved on the full mesh. The generated guesses are solved on
+    the coarse mesh (:func:`coarse_nodes`) with a short iteration limit; the
+    fastest ``refine_best`` distinct converged coarse solutions (and any within
+    ``refine_window`` of the fastest) are then solved on the full mesh from
+    there. More distinct ones are refined while none verifies, and every guess
+    is solved on the full mesh if still none does. Without a coarse stage every
+    guess is solved on the full mesh. Only full-mesh solutions are verified and
+    can win.
 
     Never raises for an unsolved problem: ``best`` is None when no start verified
     (see :func:`solve_numerical` for the raising form).
@@ -954,7 +1302,8 @@ def run_multistart(
         Extra initial guesses, solved first (e.g. the exact static optimum).
     progress : callable, optional
         ``progress(0, n_starts, None)`` before the first start, then
-        ``progress(i, n_starts, outcome)`` after each start (i from 1).
+        ``progress(i, n_starts, outcome)`` after each solve (i from 1; ``n_starts``
+        is the planned count and grows if more solves are needed).
 
     Returns
     -------
@@ -972,62 +1321,45 @@ def run_multistart(
     check_feasible_start(scenario)
     t0 = time.perf_counter()
     n = resolve_nodes(scenario, settings)
+    n_coarse = coarse_nodes(scenario, settings, n)
     dist = float(np.hypot(*(scenario.goal - scenario.position)))
     length = max(dist, scenario.safety_radius, scenario.speed)
     sc = _Scaling(length, length / scenario.speed)
     c = scenario.max_turn_rate
-    guesses = [_resample(ws, ws.label, n, c, scenario.max_time) for ws in warm_starts]
-    guesses += _generated_guesses(scenario, n, settings)
+    warm = [_resample(ws, ws.label, n, c, scenario.max_time) for ws in warm_starts]
+    generated = _generated_guesses(scenario, n if n_coarse is None else n_coarse, settings)
+    total = len(warm) + len(generated)
+    if n_coarse is not None:
+        total += min(settings.refine_best, len(generated))
     if progress is not None:
-        progress(0, len(guesses), None)
-    problems: dict[int, _Problem] = {}
-    m_auto = resolve_subpoints(scenario, settings, n)
-
-    def problem(m: int) -> _Problem:
-        if m not in problems:
-            problems[m] = _Problem(scenario, n, m, settings, sc)
-        return problems[m]
-
-    outcomes: list[StartOutcome] = []
-    best: tuple[float, int, NumericalPath, Verification] | None = None
-    for index, guess in enumerate(guesses):
-        ts = time.perf_counter()
-        m = m_auto
-        prob = problem(m)
-        w, ok, status, iters = prob.solve(prob.pack(guess))
-        sol, path, ver = _evaluate(scenario, prob, w, settings)
-        rounds = 0
-        while ok and ver is not None and not ver.ok and rounds < settings.refine_rounds:
-            if ver.goal_error_m > settings.goal_tolerance_m:
-                break  # not a separation problem: more sub-points would not help
-            rounds += 1
-            m *= 2
-            prob = problem(m)
-            w, ok, status, more = prob.solve(prob.pack(sol))
-            iters += more
-            sol, path, ver = _evaluate(scenario, prob, w, settings)
-        verified = ok and ver is not None and ver.ok
-        outcome = StartOutcome(
-            label=guess.label,
-            converged=ok,
-            verified=verified,
-            time_s=sol.t_final if ver is not None else None,
-            min_separation_m=ver.min_separation_m if ver and scenario.intruders else None,
-            goal_error_m=ver.goal_error_m if ver is not None else None,
-            iterations=iters,
-            solve_time_s=time.perf_counter() - ts,
-            status=status,
-            subpoints=m,
-        )
-        outcomes.append(outcome)
-        if verified and ver is not None and (best is None or sol.t_final < best[0]):
-            best = (sol.t_final, index, path, ver)
-        if progress is not None:
-            progress(index + 1, len(guesses), outcome)
+        progress(0, total, None)
+    run = _Runner(scenario, settings, sc, n, total, progress)
+    for guess in warm:
+        run.full(guess)
+    if n_coarse is None:
+        for guess in generated:
+            run.full(guess)
+    else:
+        found = [run.coarse(guess, n_coarse) for guess in generated]
+        cands = _distinct([f for f in found if f is not None])
+        verified = run.best is not None
+        for rank, cand in enumerate(cands):
+            wanted = rank < settings.refine_best or (
+                cand.time_s <= cands[0].time_s * (1.0 + settings.refine_window)
+            )
+            if not wanted and verified:
+                break
+            guess = _regrid(cand.path, scenario.speed, cand.label, n, c)
+            verified = run.full(guess, stage="refined") or verified
+        if not verified:
+            # the coarse stage found nothing that holds on the full mesh: every guess there
+            for guess in _generated_guesses(scenario, n, settings):
+                run.full(guess)
     elapsed = time.perf_counter() - t0
-    if best is None:
-        return MultiStartReport(n, tuple(outcomes), None, None, None, elapsed)
-    return MultiStartReport(n, tuple(outcomes), best[1], best[2], best[3], elapsed)
+    outcomes = tuple(run.outcomes)
+    if run.best is None:
+        return MultiStartReport(n, outcomes, None, None, None, elapsed)
+    return MultiStartReport(n, outcomes, run.best[1], run.best[2], run.best[3], elapsed)
 
 
 def solve_numerical(
