@@ -392,3 +392,88 @@ def test_table_turn_velocity_is_derivative_with_constant_speed(
     num = (m.position(t + dt) - m.position(t - dt)) / (2 * dt)
     np.testing.assert_allclose(m.velocity(t), num, rtol=0, atol=1e-4 * max(1.0, max(map(abs, acc))))
     np.testing.assert_allclose(np.linalg.norm(m.velocity(t), axis=-1), v, rtol=1e-12)
+
+
+# --- concatenate: table-turn and track ---------------------------------------------------
+
+
+def _compare_concatenated(parts: list, both, t: np.ndarray, atol: float, jumps=()) -> None:  # type: ignore[no-untyped-def]
+    """Every quantity of the concatenated model equals that of its parts, at every time.
+
+    ``jumps``: times where a part's lateral acceleration jumps to 0 (the end of a
+    track before the others'), which the merged model reports after the jump.
+    """
+    tt = t[:, None]
+    for method, tol in (
+        ("position", atol),
+        ("velocity", 1e-9),
+        ("heading", 1e-12),
+        ("lateral_acceleration", 1e-9),
+    ):
+        keep = ~np.isin(t, jumps) if method == "lateral_acceleration" else slice(None)
+        got = getattr(both, method)(tt)[keep]
+        want = np.concatenate([getattr(p, method)(tt) for p in parts], axis=1)[keep]
+        np.testing.assert_allclose(got, want, rtol=0, atol=tol, err_msg=method)
+
+
+def test_table_turn_concatenate_different_tables() -> None:
+    a = TableTurn([0.0, 0.0], 0.3, 100.0, times=[0.0, 10.0], accelerations=[0.0, 2.5])
+    b = TableTurn(
+        [[500.0, 0.0], [0.0, -300.0]],
+        [1.0, -2.0],
+        [80.0, 60.0],
+        times=[-20.0, 5.0, 7.5, 40.0, 90.0],
+        accelerations=[[1.0, -1.0, 3.0, 0.0, 0.5], [0.0, 0.0, -2.0, 2.0, 1.0]],
+    )
+    c = TableTurn([9.0, 9.0], 0.0, 120.0, times=[33.0], accelerations=[1.5])
+    both = TableTurn.concatenate([a, b, c])
+    assert both.n == 4
+    assert both.times.tolist() == [-20.0, 0.0, 5.0, 7.5, 10.0, 33.0, 40.0, 90.0]
+    _compare_concatenated([a, b, c], both, np.linspace(-60.0, 400.0, 47), atol=1e-8)
+
+
+def test_table_turn_concatenate_same_table_keeps_it() -> None:
+    parts = [
+        TableTurn([x, 0.0], x / 100.0, 50.0 + x, times=[0.0, 30.0], accelerations=[x / 100.0, -1.0])
+        for x in (0.0, 100.0, 200.0)
+    ]
+    both = TableTurn.concatenate(parts)
+    assert both.times.tolist() == [0.0, 30.0]
+    assert both.accelerations.shape == (3, 2)
+    _compare_concatenated(parts, both, np.linspace(-10.0, 200.0, 22), atol=1e-9)
+
+
+def test_track_concatenate_different_time_bases() -> None:
+    rng = np.random.default_rng(0)
+    ta = np.array([0.0, 10.0, 20.0, 35.0])
+    a = Track(ta, np.cumsum(rng.normal(0.0, 300.0, (4, 2)), axis=0))
+    tb = np.array([-5.0, 4.0, 12.5, 20.0, 60.0, 61.0])
+    b = Track(tb, np.cumsum(rng.normal(0.0, 300.0, (6, 3, 2)), axis=0))
+    c = Track([30.0, 80.0], [[0.0, 0.0], [1000.0, 500.0]])
+    both = Track.concatenate([a, b, c])
+    assert both.n == 5
+    assert both.times.tolist() == sorted({*ta, *tb, 30.0, 80.0})
+    assert both.positions.shape == (both.times.size, 5, 2)
+    ends = (35.0, 61.0)  # a's and b's last samples: there the merged model's a is 0
+    _compare_concatenated([a, b, c], both, np.linspace(-30.0, 120.0, 61), atol=1e-8, jumps=ends)
+    # the samples themselves, and the straight flight outside each track
+    samples = np.unique(np.concatenate([ta, tb]))
+    _compare_concatenated([a, b, c], both, samples, atol=1e-8, jumps=ends)
+    np.testing.assert_array_equal(both.lateral_acceleration(np.array([[35.0]]))[0, 0], 0.0)
+
+
+def test_track_concatenate_same_time_base() -> None:
+    t = [0.0, 10.0, 20.0]
+    a = Track(t, [[0.0, 0.0], [100.0, 10.0], [200.0, 40.0]])
+    b = Track(
+        t, [[[0.0, 0.0], [5.0, 5.0]], [[0.0, 100.0], [90.0, 5.0]], [[10.0, 220.0], [170.0, 0.0]]]
+    )
+    both = Track.concatenate([a, b])
+    assert both.n == 3 and both.times.tolist() == t
+    _compare_concatenated([a, b], both, np.linspace(-5.0, 30.0, 15), atol=1e-12)
+
+
+@pytest.mark.parametrize("cls", [TableTurn, Track])
+def test_concatenate_needs_a_model(cls) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(InputError, match="models"):
+        cls.concatenate([])

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar, Self
@@ -144,6 +144,49 @@ class TableTurn(HeadingIntegrated):
         rate = accel / np.where(self.speed > 0.0, self.speed, 1.0)
         arc = _arc(self._heading(inside), self.speed, rate, tt - inside)
         return self._table_position(inside) + arc
+
+    @classmethod
+    def concatenate(cls, models: Sequence[TableTurn]) -> TableTurn:
+        """One model of all the intruders of ``models``, in order (the simulator batches with it).
+
+        Tables on different times are merged on the union of their sample
+        times, each intruder's own interpolant sampled there. Its ``a(t)`` is
+        linear between its own samples, all of them in the union, and held
+        outside its table, so the merged table gives the same ``a(t)`` and
+        heading exactly (positions to the quadrature's rounding); the merged
+        table has ``len(union)`` columns for every intruder.
+
+        Raises
+        ------
+        InputError
+            Naming ``models`` if there is none.
+
+        Examples
+        --------
+        >>> a = TableTurn([0.0, 0.0], 0.0, 100.0, times=[0.0, 10.0], accelerations=[0.0, 2.0])
+        >>> b = TableTurn([5.0, 0.0], 1.0, 80.0, times=[5.0, 20.0, 30.0],
+        ...               accelerations=[1.0, -1.0, 0.0])
+        >>> both = TableTurn.concatenate([a, b])
+        >>> both.n, both.times.tolist()
+        (2, [0.0, 5.0, 10.0, 20.0, 30.0])
+        >>> bool(np.allclose(both.position(42.0)[1], b.position(42.0)[0], rtol=0, atol=1e-9))
+        True
+        """
+        if not models:
+            raise InputError("needs at least one model", field="models")
+        times = models[0].times
+        if all(np.array_equal(m.times, times) for m in models):
+            acc = np.concatenate([m.accelerations for m in models])
+        else:
+            times = np.unique(np.concatenate([m.times for m in models]))
+            acc = np.concatenate([m.lateral_acceleration(times[:, None]).T for m in models])
+        return cls(
+            np.concatenate([m.position0 for m in models]),
+            np.concatenate([m.heading0 for m in models]),
+            np.concatenate([m.speed for m in models]),
+            times=times,
+            accelerations=acc,
+        )
 
     config_keys: ClassVar[dict[str, str]] = {
         "position": "position",

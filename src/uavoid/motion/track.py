@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar, Self
@@ -125,6 +125,61 @@ class Track:
         speed = np.hypot(v[..., 0], v[..., 1])
         cross = v[..., 0] * a[..., 1] - v[..., 1] * a[..., 0]
         return np.where(speed > 0.0, cross / np.where(speed > 0.0, speed, 1.0), 0.0)
+
+    @classmethod
+    def concatenate(cls, models: Sequence[Track]) -> Track:
+        """One model of all the intruders of ``models``, in order (the simulator batches with it).
+
+        Tracks on different times are merged on the union of their sample
+        times. Each intruder's piecewise cubic is the same polynomial on the
+        finer intervals (re-expanded about their starts), and a straight line
+        (its end velocity, no acceleration) on the intervals outside its own
+        track, so the merged model gives the same positions, velocities,
+        headings and lateral accelerations everywhere (to rounding), but for
+        one instant: at the last sample of a track that ends before the
+        others, where its lateral acceleration jumps to 0, the merged model
+        gives the value after the jump (the track alone the one before).
+        :attr:`positions` then holds every intruder at every time of the union.
+
+        Raises
+        ------
+        InputError
+            Naming ``models`` if there is none.
+
+        Examples
+        --------
+        >>> a = Track([0.0, 10.0, 20.0], [[0.0, 0.0], [100.0, 10.0], [200.0, 40.0]])
+        >>> b = Track([5.0, 25.0], [[0.0, 0.0], [0.0, 200.0]])
+        >>> both = Track.concatenate([a, b])
+        >>> both.n, both.times.tolist()
+        (2, [0.0, 5.0, 10.0, 20.0, 25.0])
+        >>> bool(np.allclose(both.position([3.0, 3.0]), [a.position(3.0)[0], b.position(3.0)[0]]))
+        True
+        """
+        if not models:
+            raise InputError("needs at least one model", field="models")
+        times = models[0].times
+        if all(np.array_equal(m.times, times) for m in models):
+            positions = np.concatenate([m.positions for m in models], axis=1)
+            coef = np.concatenate([m._coef for m in models], axis=2)
+        else:
+            times = np.unique(np.concatenate([m.times for m in models]))
+            positions = np.concatenate([m.position(times[:, None]) for m in models], axis=1)
+            coef = np.concatenate([m._cubics_on(times) for m in models], axis=2)
+        out = object.__new__(cls)
+        object.__setattr__(out, "times", times)
+        object.__setattr__(out, "positions", positions)
+        object.__setattr__(out, "_coef", np.ascontiguousarray(coef))
+        return out
+
+    def _cubics_on(self, times: FloatArray) -> FloatArray:
+        """Coefficients ``(4, k - 1, n, 2)`` of this model on the finer sorted ``times`` (k)."""
+        left = times[:-1, None]
+        p, v, a = self._evaluate(left)  # a is the spline's; 0 before the track
+        j = np.searchsorted(self.times, times[:-1], side="right") - 1
+        own = ((j >= 0) & (times[:-1] < self.times[-1]))[:, None, None]
+        c3 = self._coef[0, np.clip(j, 0, self.times.size - 2)]
+        return np.stack([np.where(own, c3, 0.0), np.where(own, 0.5 * a, 0.0), v, p])
 
     config_keys: ClassVar[dict[str, str]] = {"file": "path"}
     required_keys: ClassVar[frozenset[str]] = frozenset({"file"})
