@@ -147,11 +147,11 @@ def test_batch_equals_single_encounters() -> None:
 # separation, at most 4 sign changes); arrival times pinned within 0.05 s
 PINNED = {
     "paper-static-single": 183.28,
-    "paper-static-multi": 190.09,
+    "paper-static-multi": 190.08,
     "paper-head-on": 183.86,
-    "paper-crossing": 185.88,
+    "paper-crossing": 185.87,
     "paper-turning": 186.08,
-    "paper-cosine": 194.70,
+    "paper-cosine": 188.85,
 }
 
 

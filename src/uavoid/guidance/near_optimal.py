@@ -32,7 +32,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from uavoid.conflict.exact import exact_conflict
+from uavoid.conflict.turn_distance import least_distance_turn
 from uavoid.errors import InputError
 from uavoid.guidance.base import Command, Observation, register_law, saturate
 from uavoid.guidance.cone import cone_edges, hmd_straight
@@ -46,6 +46,9 @@ FloatArray = NDArray[np.float64]
 _TWO_PI = 2.0 * np.pi
 _FAN = 24  # headings tried by the recovery
 _MIN_SPEED = 1e-3  # m/s: slower intruders are taken as static
+_ARC_SAMPLES = 8  # points of a turn checked against the intruders
+# s after a moving intruder's closest approach at which leaving its edge for the goal is tried
+_LEAVE_GRID = np.array([0.0, 1, 2, 4, 7, 10, 15, 20, 30, 45, 60, 90, 120, 180, 240, 360])
 
 
 def _wrap(a: FloatArray) -> FloatArray:
@@ -104,6 +107,12 @@ class NearOptimalParams:
         With no feasible heading, the edge keeping the largest least distance is
         still flown while that distance is at least this fraction of Rp (0.98);
         below it, or inside Rp, the fan recovery takes over.
+    leg_ratio : float
+        The leg to the goal from where a candidate is left counts as clear when it
+        keeps at least this fraction of Rp from every intruder (0.9); candidates whose
+        leg is clear are preferred. It is a look-ahead, not the safety check (each
+        step re-checks the heading flown), so it only needs to tell a leg that runs
+        into another intruder from one that grazes it.
     replan_s : float
         A full plan (every candidate, both sides) at least this often, s (1); in
         between, the committed edge of a straight or static intruder is only
@@ -124,6 +133,7 @@ class NearOptimalParams:
     turn_horizon_s: float = 120.0
     recovery_horizon_s: float = 60.0
     recovery_ratio: float = 0.98
+    leg_ratio: float = 0.9
     replan_s: float = 1.0
     deadband: float = 1e-4
     turning_iterations: int = 8
@@ -188,9 +198,12 @@ class NearOptimal:
         moving = vt[..., 0] ** 2 + vt[..., 1] ** 2 >= _MIN_SPEED**2
         self._acc = np.where(moving & mask, obs.intruder_acceleration, 0.0)
         dist = np.sqrt(np.einsum("emi,emi->em", r, r))
-        # never closer than the riding radius, or than now if already inside it
-        # (so riding the circle, or leaving it, stays feasible)
-        floor = np.minimum(ride[:, None], dist) * (1.0 - 1e-9) - 1e-6
+        # a heading is clear when it keeps at least halfway between Rp and the riding
+        # radius (edges are found at the riding radius, so an edge judged from a slightly
+        # different point, or after a turn, is not lost to rounding), or than now if
+        # already inside that (so riding the circle, or leaving it, stays feasible)
+        hold = 0.5 * (obs.safety_radius + ride)
+        floor = np.minimum(hold[:, None], dist) * (1.0 - 1e-9) - 1e-6
         to_goal = obs.goal - p
         dist_goal = np.sqrt(np.einsum("ei,ei->e", to_goal, to_goal))
         chi_g = np.arctan2(to_goal[:, 1], to_goal[:, 0])
@@ -207,6 +220,13 @@ class NearOptimal:
             horizon_g[:, None],
         )
         clear = ((d_g[:, 0, :] >= floor) | ~mask).all(axis=1)
+        # the turn onto the goal bearing counts: where that turn is more than a step's
+        # worth, the turn and the leg to the goal from where it ends must be clear too
+        # (else an overtaking or crossing intruder is met in the turn)
+        big = clear & obs.active & (np.abs(_wrap(chi_g - psi)) > cmax * obs.dt)
+        if big.any():
+            rows = np.flatnonzero(big)
+            clear[rows] = self._goal_turn_clear(obs, rows, r[rows], floor[rows], chi_g[rows])
 
         target = chi_g.copy()
         nxt_shift = np.zeros(e)
@@ -287,17 +307,78 @@ class NearOptimal:
             ee = np.repeat(ee, k)
             mm = np.repeat(mm, k)
             kk = np.tile(np.arange(k), ee.size // k)
-            model = Turn.from_state(r4[ee, kk, mm], v4[ee, kk, mm], acc[ee, mm])
-            res = exact_conflict(
-                np.zeros((ee.size, 2)),
+            d_t, t_t = least_distance_turn(
+                r4[ee, kk, mm],
+                v4[ee, kk, mm],
+                acc[ee, mm],
                 vel[ee, kk],
-                model,
-                1.0,
-                horizon=np.minimum(horizon[ee, kk], self.params.turn_horizon_s),
+                np.minimum(horizon[ee, kk], self.params.turn_horizon_s),
             )
-            d[ee, kk, mm] = res.d_min
-            t[ee, kk, mm] = res.t_min
+            d[ee, kk, mm] = d_t
+            t[ee, kk, mm] = t_t
         return d, t
+
+    def _goal_turn_clear(
+        self,
+        obs: Observation,
+        rows: NDArray[np.int64],
+        r: FloatArray,
+        floor: FloatArray,
+        chi_g: FloatArray,
+    ) -> NDArray[np.bool_]:
+        """Whether turning at the limit onto the goal bearing, then flying to the goal, is clear.
+
+        The turn is sampled (a quarter of it at a time) against every intruder's
+        prediction; the leg from where the turn ends to the goal is checked like
+        any straight candidate.
+        """
+        prm = self.params
+        p = obs.position[rows]
+        psi = obs.heading[rows]
+        speed = obs.speed[rows]
+        cmax = obs.max_turn_rate[rows]
+        mask = obs.intruder_mask[rows]
+        v = obs.intruder_velocity[rows]
+        acc = self._acc[rows]
+        heads = chi_g[:, None]
+        t_turn, p1, _ = _turn_onto(p, psi, speed, cmax, heads)
+        least = self._arc_least(p, psi, speed, cmax, r, v, acc, heads, t_turn)[:, 0, :]
+        r1, v1 = self._predict(r, v, acc, t_turn)
+        r1 = r1 - (p1 - p[:, None, :])[:, :, None, :]
+        leg = obs.goal[rows][:, None, :] - p1
+        leg_len = np.sqrt(np.sum(leg * leg, axis=-1))
+        vel = speed[:, None, None] * leg / np.maximum(leg_len, 1e-9)[..., None]
+        span = np.minimum(leg_len / np.maximum(speed, 1e-9)[:, None], prm.horizon_s)
+        d_leg, _ = self._least_distance(r1, v1, acc, mask, vel, span)
+        least = np.minimum(least, d_leg[:, 0, :])
+        ok = np.asarray(((least >= floor) | ~mask).all(axis=1), dtype=bool)
+        return ok
+
+    def _arc_least(
+        self,
+        p: FloatArray,
+        psi: FloatArray,
+        speed: FloatArray,
+        cmax: FloatArray,
+        r: FloatArray,
+        v: FloatArray,
+        acc: FloatArray,
+        heads: FloatArray,
+        t_turn: FloatArray,
+    ) -> FloatArray:
+        """Least distance (E', K, M) to each intruder at samples of the turn onto ``heads``.
+
+        ``_ARC_SAMPLES`` points evenly spaced in time along the turn at the rate limit
+        (its end included), against the intruders' constant-turn predictions.
+        """
+        least = np.full((*heads.shape, r.shape[1]), np.inf)
+        for i in range(1, _ARC_SAMPLES + 1):
+            tau = (i / _ARC_SAMPLES) * t_turn
+            _, pa, _ = _turn_onto(p, psi, speed, cmax, heads, limit=tau)
+            ra, _ = self._predict(r, v, acc, tau)
+            ra = ra - (pa - p[:, None, :])[:, :, None, :]
+            least = np.minimum(least, np.sqrt(np.sum(ra * ra, axis=-1)))
+        return least
 
     @staticmethod
     def _predict(
@@ -355,6 +436,9 @@ class NearOptimal:
         which = np.maximum(k - 1, 0) % 4
         target = e[idx, which]
         young &= ok[idx, which]
+        # only an edge already (nearly) reached: during a turn onto it the edge is the one
+        # seen from where the turn ends, which only a full plan works out
+        young &= np.abs(_wrap(target - obs.heading[rows])) <= 2.0 * obs.max_turn_rate[rows] * obs.dt
         vel = speed[:, None] * np.stack([np.cos(target), np.sin(target)], axis=-1)
         _, t_star = hmd_straight(r_j, v_j - vel, np.full(n, np.inf))
         horizon = np.minimum(t_star, self.params.horizon_s)[:, None]
@@ -418,61 +502,84 @@ class NearOptimal:
         valid = np.concatenate([np.ones((n, 1), dtype=bool), edge_ok.reshape(n, 4 * m)], axis=1)
         shift = np.concatenate([np.zeros((n, 1)), shift.reshape(n, 4 * m)], axis=1)
         owner = np.concatenate([[0], np.repeat(np.arange(m), 4)])
+        which = np.concatenate([[0], np.tile(np.arange(4), m)])
         is_edge = np.arange(k) > 0
         left_edge = np.concatenate([[False], np.tile([True, False, True, False], m)])
-
-        # time to goal: turn at C onto the candidate, then fly it
-        delta = _wrap(cand - psi[:, None])
-        t_turn = np.abs(delta) / cmax[:, None]
-        half = 0.5 * delta
-        chord = speed[:, None] * t_turn * np.sinc(half / np.pi)
-        mid = psi[:, None] + half
-        p1 = p[:, None, :] + np.stack([chord * np.cos(mid), chord * np.sin(mid)], axis=-1)
-        vel_c = speed[:, None, None] * np.stack([np.cos(cand), np.sin(cand)], axis=-1)
+        acc = self._acc[rows]
         q_own = q[:, owner, :]  # (n, K, 2)
         v_own = v[:, owner, :]
+        # an edge is the heading to fly once the turn onto it is over: seen from where
+        # that turn ends, with its (straight or static) intruder moved on meanwhile; two
+        # passes of the fixed point heading -> turn -> edge
+        straight_edge = is_edge[None, :] & (acc[:, owner] == 0.0)
+        if straight_edge.any():
+            for _ in range(2):
+                t_turn, p1, _ = _turn_onto(p, psi, speed, cmax, cand)
+                r1 = q_own + v_own * t_turn[..., None] - p1
+                e1, ok1 = cone_edges(r1, v_own, speed[:, None], ride[:, None])  # (n, K, 4)
+                e1 = np.take_along_axis(e1, np.broadcast_to(which[None, :, None], (n, k, 1)), 2)
+                ok1 = np.take_along_axis(ok1, np.broadcast_to(which[None, :, None], (n, k, 1)), 2)
+                cand = np.where(straight_edge, e1[..., 0], cand)
+                valid = np.where(straight_edge, valid & ok1[..., 0], valid)
+
+        # time to goal: turn at C onto the candidate, then fly it
+        t_turn, p1, vel_c = _turn_onto(p, psi, speed, cmax, cand)
         q1 = q_own + v_own * t_turn[..., None]
         _, t_star = hmd_straight(q1 - p1, v_own - vel_c, np.full((n, k), np.inf))
-        p_star = p1 + vel_c * t_star[..., None]
         g1 = goal[:, None, :]
-        direct = t_star + np.sqrt(np.sum((g1 - p_star) ** 2, axis=-1)) / speed[:, None]
         moving = np.sum(v_own * v_own, axis=-1) > 1e-6
+        # a moving intruder's edge is flown until the direct leg to the goal clears that
+        # intruder (not merely until it is passed: the goal may lie behind it), found on a
+        # grid of times from its closest approach on
+        taus = t_star[..., None] + _LEAVE_GRID  # (n, K, G)
+        p_t = p1[..., None, :] + vel_c[..., None, :] * taus[..., None]
+        q_t = q1[..., None, :] + v_own[..., None, :] * taus[..., None]
+        leg_t = g1[..., None, :] - p_t
+        len_t = np.sqrt(np.sum(leg_t * leg_t, axis=-1))
+        vleg_t = speed[:, None, None, None] * leg_t / np.maximum(len_t, 1e-9)[..., None]
+        d_t, _ = hmd_straight(q_t - p_t, v_own[..., None, :] - vleg_t, len_t / speed[:, None, None])
+        ok_t = d_t >= ride[:, None, None]
+        first = np.argmax(ok_t, axis=-1)
+        t_leave = np.take_along_axis(taus, first[..., None], -1)[..., 0]
+        t_leave = np.where(ok_t.any(axis=-1), t_leave, taus[..., -1])
+        t_star = np.where(moving, t_leave, t_star)
+        p_star = p1 + vel_c * t_star[..., None]
+        direct = t_star + np.sqrt(np.sum((g1 - p_star) ** 2, axis=-1)) / speed[:, None]
         paths = maneuver_paths(p1, g1, q1, ride[:, None])
         around = np.where(left_edge, paths.left_length, paths.right_length) / speed[:, None]
         travel = np.where(moving, direct, around)
         travel[:, 0] = np.sqrt(np.sum((g1[:, 0] - p1[:, 0]) ** 2, axis=-1)) / speed
         est = t_turn + travel
 
-        # feasibility against every intruder up to the candidate's horizon: an edge is
-        # followed until its own intruder is passed, the goal bearing until the goal
-        acc = self._acc[rows]
+        # feasibility against every intruder: the turn onto the candidate (sampled), then
+        # the candidate flown from where the turn ends, up to its horizon: an edge is
+        # followed until its own intruder is passed
         horizon = np.where(is_edge, np.minimum(t_star, prm.horizon_s), 0.0)
-        dmin, _ = self._least_distance(r, v, acc, mask, vel_c, horizon)
-        # the turn onto the candidate, sampled, must keep clear too
-        arc = dmin
-        for frac in (0.25, 0.5, 0.75, 1.0):
-            tau = frac * t_turn
-            _, pa, _ = _turn_onto(p, psi, speed, cmax, cand, limit=tau)
-            ra, _ = self._predict(r, v, acc, tau)
-            ra = ra - (pa - p[:, None, :])[:, :, None, :]
-            arc = np.minimum(arc, np.sqrt(np.sum(ra * ra, axis=-1)))
-        clear = (np.minimum(dmin, arc) >= floor[:, None, :]) | ~mask[:, None, :]
+        r1, v1 = self._predict(r, v, acc, t_turn)
+        r1 = r1 - (p1 - p[:, None, :])[:, :, None, :]
+        dmin, _ = self._least_distance(r1, v1, acc, mask, vel_c, horizon)
+        arc = self._arc_least(p, psi, speed, cmax, r, v, acc, cand, t_turn)
+        dmin = np.minimum(dmin, arc)
+        clear = (dmin >= floor[:, None, :]) | ~mask[:, None, :]
         feasible = valid & clear.all(axis=2)
         feasible[:, 0] = False  # the caller found the goal bearing blocked
         # then the leg to the goal from where the edge is left, against every intruder
         # but the edge's own (whose rounding the time estimate already counts): a
         # heading that leads into a second intruder's path is taken only if none is clear
-        r2, v2 = self._predict(r, v, acc, horizon)
-        r2 = r2 - (vel_c * horizon[..., None])[:, :, None, :]
-        p_leave = p[:, None, :] + vel_c * horizon[..., None]
+        r2, v2 = self._predict(r, v, acc, t_turn + horizon)
+        p_leave = p1 + vel_c * horizon[..., None]
+        r2 = r2 - (p_leave - p[:, None, :])[:, :, None, :]
         leg = goal[:, None, :] - p_leave
         leg_len = np.sqrt(np.sum(leg * leg, axis=-1))
         vel_leg = speed[:, None, None] * leg / np.maximum(leg_len, 1e-9)[..., None]
         d_leg, _ = self._least_distance(
             r2, v2, acc, mask, vel_leg, np.minimum(leg_len / speed[:, None], prm.horizon_s)
         )
-        own_one = owner[None, :, None] == np.arange(m)[None, None, :]
-        leg_clear = ((d_leg >= ride[:, None, None]) | ~mask[:, None, :] | own_one).all(axis=2)
+        # (a static intruder's own rounding is in the time estimate: its leg is from the
+        # tangent point; a moving one's edge is left only where the leg clears it)
+        own_static = (owner[None, :, None] == np.arange(m)[None, None, :]) & ~moving[..., None]
+        enough = prm.leg_ratio * obs.safety_radius[rows]
+        leg_clear = ((d_leg >= enough[:, None, None]) | ~mask[:, None, :] | own_static).all(axis=2)
         strict = feasible & leg_clear
         feasible = np.where(strict.any(axis=1)[:, None], strict, feasible)
 
@@ -557,12 +664,7 @@ class NearOptimal:
         rel1 = rel1 - (p1 - p[:, None, :])[:, :, None, :]
         span = np.full(heads.shape, self.params.recovery_horizon_s)
         least, _ = self._least_distance(rel1, v1, acc, mask, vel, span)
-        for frac in (0.25, 0.5, 0.75):
-            tau = frac * t_turn
-            _, pa, _ = _turn_onto(p, psi, speed, cmax, heads, limit=tau)
-            ra, _ = self._predict(r, v, acc, tau)
-            ra = ra - (pa - p[:, None, :])[:, :, None, :]
-            least = np.minimum(least, np.sqrt(np.sum(ra * ra, axis=-1)))
+        least = np.minimum(least, self._arc_least(p, psi, speed, cmax, r, v, acc, heads, t_turn))
         score = np.where(mask[:, None, :], least, np.inf).min(axis=2)
         score = np.where(ok, score, -np.inf)
         # prefer the heading nearest the goal among those within 1 m of the best
@@ -601,12 +703,19 @@ class NearOptimal:
         span = np.minimum(np.sqrt(np.sum(to_goal**2, -1)) / speed, self.params.turn_horizon_s)
         need = ride[ee]
         out_dir = np.where(kk % 2 == 0, 1.0, -1.0)  # left edges open to the left
-        origin = np.zeros((ee.size, 2))
+
+        psi = obs.heading[rows][ee]
+        cmax = obs.max_turn_rate[rows][ee]
+        p0 = np.zeros((ee.size, 2))
 
         def gap(heading: FloatArray) -> FloatArray:
-            vel = speed[:, None] * np.stack([np.cos(heading), np.sin(heading)], -1)
-            res = exact_conflict(origin, vel, model, 1.0, horizon=span)
-            return np.asarray(res.d_min - need)
+            # flown from where the turn onto it ends, like every candidate is judged
+            t_turn, p1, vel = _turn_onto(p0, psi, speed, cmax, heading[:, None])
+            t1 = t_turn[:, 0]
+            d_t, _ = least_distance_turn(
+                model.position(t1) - p1[:, 0], model.velocity(t1), model.accel, vel[:, 0], span
+            )
+            return np.asarray(d_t - need)
 
         warm = self._edges[rows][ee, mm, kk]
         start = np.where(np.isfinite(warm), warm, edges[ee, mm, kk])
@@ -651,13 +760,13 @@ class NearOptimal:
             lo = np.where(up, lo, mid)
             f_lo = np.where(up, f_lo, fm)
             side_kept = np.where(up, 1, -1).astype(np.int8)
-        # started clear with nothing blocked nearby: the straight edge is conservative
+        # started clear with nothing blocked nearby: the start is a clear heading, but no
+        # edge to warm-start from next time (so it is searched afresh, not kept stale)
         keep_start = ~ok & clear_start
         good = np.where(ok, hi, start)
-        ok = ok | keep_start
         edges = edges.copy()
         edge_ok = edge_ok.copy()
         edges[ee, mm, kk] = good
-        edge_ok[ee, mm, kk] = ok
+        edge_ok[ee, mm, kk] = ok | keep_start
         self._edges[rows[ee], mm, kk] = np.where(ok, good, np.nan)
         return edges, edge_ok
