@@ -108,11 +108,11 @@ class NearOptimalParams:
         still flown while that distance is at least this fraction of Rp (0.98);
         below it, or inside Rp, the fan recovery takes over.
     leg_ratio : float
-        The leg to the goal from where a candidate is left counts as clear when it
-        keeps at least this fraction of Rp from every intruder (0.9); candidates whose
-        leg is clear are preferred. It is a look-ahead, not the safety check (each
-        step re-checks the heading flown), so it only needs to tell a leg that runs
-        into another intruder from one that grazes it.
+        The leg to the goal from where a candidate is left is clear when it keeps at
+        least this fraction of Rp from every intruder (0.9); a leg that comes closer
+        adds to the candidate's time estimate in proportion to the depth, up to the
+        estimate again for a leg through an intruder's centre. It is a look-ahead, not
+        the safety check (each step re-checks the heading flown).
     replan_s : float
         A full plan (every candidate, both sides) at least this often, s (1); in
         between, the committed edge of a straight or static intruder is only
@@ -539,8 +539,16 @@ class NearOptimal:
         vleg_t = speed[:, None, None, None] * leg_t / np.maximum(len_t, 1e-9)[..., None]
         d_t, _ = hmd_straight(q_t - p_t, v_own[..., None, :] - vleg_t, len_t / speed[:, None, None])
         ok_t = d_t >= ride[:, None, None]
-        first = np.argmax(ok_t, axis=-1)
-        t_leave = np.take_along_axis(taus, first[..., None], -1)[..., 0]
+        first = np.argmax(ok_t, axis=-1)[..., None]
+        before = np.maximum(first - 1, 0)
+        # between the grid times, where the leg's clearance crosses the riding radius
+        # (linear), so the estimate moves smoothly from step to step
+        t_b = np.take_along_axis(taus, first, -1)[..., 0]
+        t_a = np.take_along_axis(taus, before, -1)[..., 0]
+        f_b = np.take_along_axis(d_t, first, -1)[..., 0] - ride[:, None]
+        f_a = np.take_along_axis(d_t, before, -1)[..., 0] - ride[:, None]
+        frac = np.where(f_b > f_a, -f_a / np.where(f_b > f_a, f_b - f_a, 1.0), 1.0)
+        t_leave = np.where(first[..., 0] > 0, t_a + np.clip(frac, 0.0, 1.0) * (t_b - t_a), t_b)
         t_leave = np.where(ok_t.any(axis=-1), t_leave, taus[..., -1])
         t_star = np.where(moving, t_leave, t_star)
         p_star = p1 + vel_c * t_star[..., None]
@@ -578,9 +586,16 @@ class NearOptimal:
         # (a static intruder's own rounding is in the time estimate: its leg is from the
         # tangent point; a moving one's edge is left only where the leg clears it)
         own_static = (owner[None, :, None] == np.arange(m)[None, None, :]) & ~moving[..., None]
+        # a leg that cuts into an intruder costs more the deeper it cuts (up to twice the
+        # estimate through its centre): graded, so the choice does not flip on a graze
         enough = prm.leg_ratio * obs.safety_radius[rows]
-        leg_clear = ((d_leg >= enough[:, None, None]) | ~mask[:, None, :] | own_static).all(axis=2)
-        strict = feasible & leg_clear
+        depth = np.clip(1.0 - d_leg / enough[:, None, None], 0.0, 1.0)
+        depth = np.where(mask[:, None, :] & ~own_static, depth, 0.0).max(axis=2)
+        est = est * (1.0 + depth)
+        # and a leg that runs deep into another intruder (below half of leg_ratio Rp) is
+        # taken only when every feasible candidate's does (far from a graze: no flip-flop)
+        deep = depth > 0.5
+        strict = feasible & ~deep
         feasible = np.where(strict.any(axis=1)[:, None], strict, feasible)
 
         # hysteresis on the side of the goal bearing
