@@ -328,7 +328,7 @@ class NearOptimal:
     ) -> NDArray[np.bool_]:
         """Whether turning at the limit onto the goal bearing, then flying to the goal, is clear.
 
-        The turn is sampled (a quarter of it at a time) against every intruder's
+        The turn is sampled (``_ARC_SAMPLES`` points) against every intruder's
         prediction; the leg from where the turn ends to the goal is checked like
         any straight candidate.
         """
