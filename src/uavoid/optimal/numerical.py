@@ -105,7 +105,7 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-FORMULATION_VERSION = "2"
+FORMULATION_VERSION = "3"
 """Changes whenever the formulation changes what a solve returns (part of the cache key)."""
 
 _SINC_SERIES = 1e-6
@@ -177,13 +177,17 @@ class NumericalSettings:
     coarse_tol : float
         IPOPT tolerance of the coarse solves.
     refine_best : int
-        How many distinct converged coarse solutions (fastest first; distinct
-        passing sides or times) are solved again on the full mesh, warm-started
-        from the coarse one. More are refined while none of them verifies; if
-        none verifies at all, every start is solved on the full mesh.
+        How many distinct coarse solutions (fastest first) are solved again on
+        the full mesh, warm-started from the coarse one. The coarse solutions are
+        the converged ones and the iterates stopped by ``coarse_max_iter`` within
+        1 % of the start-goal distance of the goal and 0.9 Rp of every intruder
+        (those are refined from IPOPT's defaults, not warm). More are refined
+        while none of them verifies; if none verifies at all, every start is
+        solved on the full mesh.
     refine_window : float
         Every distinct coarse solution within this fraction of the fastest coarse
-        time is refined too, on top of ``refine_best``.
+        time, or of the best verified full-mesh time so far, is refined too, on
+        top of ``refine_best``.
     refine_mu_init : float or None
         IPOPT's initial barrier parameter for the full-mesh solves warm-started
         from a coarse solution (None: IPOPT's default 0.1).
@@ -1141,12 +1145,25 @@ def _regrid(path: NumericalPath, speed: float, label: str, n: int, c: float) -> 
 
 @dataclass(frozen=True)
 class _Candidate:
-    """A converged coarse solution, as a guess for the full mesh."""
+    """A coarse solution, as a guess for the full mesh.
+
+    ``converged`` False: an iterate stopped by ``coarse_max_iter`` (not one IPOPT
+    found locally infeasible) that is already close to feasible.
+    """
 
     label: str
     time_s: float
     sides: tuple[int, ...]
     path: NumericalPath
+    converged: bool = True
+
+
+_UNFINISHED_GOAL = 0.01
+"""An unconverged coarse iterate is a candidate within this fraction of the start-goal
+distance of the goal ..."""
+
+_UNFINISHED_SEPARATION = 0.9
+"""... and at least this fraction of Rp from every intruder."""
 
 
 def _distinct(cands: Sequence[_Candidate]) -> list[_Candidate]:
@@ -1201,14 +1218,18 @@ class _Runner:
             self.total = max(self.total, len(self.outcomes))
             self.progress(len(self.outcomes), self.total, outcome)
 
-    def full(self, guess: _Guess, stage: str = "full") -> bool:
-        """Solve on the full mesh (refining the sub-points as needed); True if verified."""
+    def full(self, guess: _Guess, stage: str = "full", *, warm: bool = True) -> bool:
+        """Solve on the full mesh (refining the sub-points as needed); True if verified.
+
+        A "refined" stage starts warm (``refine_mu_init``) unless ``warm`` is False.
+        """
         scenario, settings = self.scenario, self.settings
         ts = time.perf_counter()
         m = self.m_auto
         prob = self.problem(self.n, m, settings)
-        w, ok, status, iters = prob.solve(prob.pack(guess), warm=stage == "refined")
-        if not ok and stage == "refined" and settings.refine_mu_init is not None:
+        warm = warm and stage == "refined"
+        w, ok, status, iters = prob.solve(prob.pack(guess), warm=warm)
+        if not ok and warm and settings.refine_mu_init is not None:
             w, ok, status, more = prob.solve(prob.pack(guess))  # cold, IPOPT's defaults
             iters += more
         sol, path, ver = _evaluate(scenario, prob, w, settings)
@@ -1268,9 +1289,18 @@ class _Runner:
                 nodes=n,
             )
         )
-        if not ok or ver is None:
+        if ver is None:
             return None
-        return _Candidate(guess.label, sol.t_final, _sides(scenario, path), path)
+        if not ok:
+            # stopped by the iteration limit, not infeasible, and nearly there: still a lead
+            dist = float(np.hypot(*(scenario.goal - scenario.position)))
+            near = ver.goal_error_m <= _UNFINISHED_GOAL * dist and (
+                not scenario.intruders
+                or ver.min_separation_m >= _UNFINISHED_SEPARATION * scenario.safety_radius
+            )
+            if status != "Maximum_Iterations_Exceeded" or not near:
+                return None
+        return _Candidate(guess.label, sol.t_final, _sides(scenario, path), path, ok)
 
 
 def run_multistart(
@@ -1343,14 +1373,18 @@ def run_multistart(
         found = [run.coarse(guess, n_coarse) for guess in generated]
         cands = _distinct([f for f in found if f is not None])
         verified = run.best is not None
+        grow = 1.0 + settings.refine_window
         for rank, cand in enumerate(cands):
-            wanted = rank < settings.refine_best or (
-                cand.time_s <= cands[0].time_s * (1.0 + settings.refine_window)
+            best_full = run.best[0] if run.best is not None else math.inf
+            wanted = (
+                rank < settings.refine_best
+                or cand.time_s <= cands[0].time_s * grow
+                or cand.time_s <= best_full * grow  # might still beat the best so far
             )
             if not wanted and verified:
                 break
             guess = _regrid(cand.path, scenario.speed, cand.label, n, c)
-            verified = run.full(guess, stage="refined") or verified
+            verified = run.full(guess, stage="refined", warm=cand.converged) or verified
         if not verified:
             # the coarse stage found nothing that holds on the full mesh: every guess there
             for guess in _generated_guesses(scenario, n, settings):
