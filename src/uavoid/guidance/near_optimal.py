@@ -46,7 +46,7 @@ FloatArray = NDArray[np.float64]
 _TWO_PI = 2.0 * np.pi
 _FAN = 24  # headings tried by the recovery
 _MIN_SPEED = 1e-3  # m/s: slower intruders are taken as static
-_ARC_SAMPLES = 8  # points of a turn checked against the intruders
+_ARC_SAMPLES = 12  # intervals of a turn checked against the intruders
 # s after a moving intruder's closest approach at which leaving its edge for the goal is tried
 _LEAVE_GRID = np.array([0.0, 1, 2, 4, 7, 10, 15, 20, 30, 45, 60, 90, 120, 180, 240, 360])
 
@@ -95,6 +95,10 @@ class NearOptimalParams:
         plus ``switch_s`` seconds before the law switches sides (1 %, 2 s).
     horizon_s : float
         Longest look-ahead of any candidate, s (600).
+    min_horizon_s : float
+        Shortest span over which a candidate's straight continuation must stay clear,
+        s (30; or up to the goal if that is nearer): an edge whose own intruder is
+        already passed is still judged against the others over this span.
     turn_horizon_s : float
         How far ahead a turning intruder is trusted to keep its sensed lateral
         acceleration, s (120): its constant-turn prediction is searched over at
@@ -130,6 +134,7 @@ class NearOptimalParams:
     switch_ratio: float = 0.01
     switch_s: float = 2.0
     horizon_s: float = 600.0
+    min_horizon_s: float = 30.0
     turn_horizon_s: float = 120.0
     recovery_horizon_s: float = 60.0
     recovery_ratio: float = 0.98
@@ -365,19 +370,34 @@ class NearOptimal:
         acc: FloatArray,
         heads: FloatArray,
         t_turn: FloatArray,
+        start: bool = True,
     ) -> FloatArray:
-        """Least distance (E', K, M) to each intruder at samples of the turn onto ``heads``.
+        """Least distance (E', K, M) to each intruder along the turn onto ``heads``.
 
-        ``_ARC_SAMPLES`` points evenly spaced in time along the turn at the rate limit
-        (its end included), against the intruders' constant-turn predictions.
+        The squared distance is sampled at ``_ARC_SAMPLES + 1`` points evenly spaced
+        in time along the turn at the rate limit (both ends included), against the
+        intruders' constant-turn predictions, and its minimum is refined by a
+        parabola through the least sample and its neighbours (the lower of the two
+        is kept), so a closest approach between samples is not missed. With
+        ``start=False`` the turn's first instant (where every heading is alike) is
+        left out, so headings are told apart by where they lead.
         """
-        least = np.full((*heads.shape, r.shape[1]), np.inf)
-        for i in range(1, _ARC_SAMPLES + 1):
+        g = []
+        for i in range(0 if start else 1, _ARC_SAMPLES + 1):
             tau = (i / _ARC_SAMPLES) * t_turn
             _, pa, _ = _turn_onto(p, psi, speed, cmax, heads, limit=tau)
             ra, _ = self._predict(r, v, acc, tau)
             ra = ra - (pa - p[:, None, :])[:, :, None, :]
-            least = np.minimum(least, np.sqrt(np.sum(ra * ra, axis=-1)))
+            g.append(np.sum(ra * ra, axis=-1))
+        sq = np.stack(g)  # (N + 1, E', K, M)
+        mid = np.clip(np.argmin(sq, axis=0), 1, sq.shape[0] - 2)[None]
+        g0 = np.take_along_axis(sq, mid - 1, 0)[0]
+        g1 = np.take_along_axis(sq, mid, 0)[0]
+        g2 = np.take_along_axis(sq, mid + 1, 0)[0]
+        curv = g0 - 2.0 * g1 + g2
+        off = np.clip(0.5 * (g0 - g2) / np.where(curv > 0.0, curv, 1.0), -1.0, 1.0)
+        vertex = np.where(curv > 0.0, g1 - 0.25 * (g0 - g2) * off, g1)
+        least: FloatArray = np.sqrt(np.maximum(np.minimum(vertex, sq.min(axis=0)), 0.0))
         return least
 
     @staticmethod
@@ -562,7 +582,11 @@ class NearOptimal:
         # feasibility against every intruder: the turn onto the candidate (sampled), then
         # the candidate flown from where the turn ends, up to its horizon: an edge is
         # followed until its own intruder is passed
-        horizon = np.where(is_edge, np.minimum(t_star, prm.horizon_s), 0.0)
+        # ... and at least min_horizon_s (or to the goal), so an edge whose intruder is
+        # already passed is not judged on its first instant alone
+        to_goal_s = np.sqrt(np.sum((g1 - p1) ** 2, axis=-1)) / speed[:, None]
+        floor_s = np.minimum(prm.min_horizon_s, to_goal_s)
+        horizon = np.where(is_edge, np.minimum(np.maximum(t_star, floor_s), prm.horizon_s), 0.0)
         r1, v1 = self._predict(r, v, acc, t_turn)
         r1 = r1 - (p1 - p[:, None, :])[:, :, None, :]
         dmin, _ = self._least_distance(r1, v1, acc, mask, vel_c, horizon)
@@ -679,7 +703,8 @@ class NearOptimal:
         rel1 = rel1 - (p1 - p[:, None, :])[:, :, None, :]
         span = np.full(heads.shape, self.params.recovery_horizon_s)
         least, _ = self._least_distance(rel1, v1, acc, mask, vel, span)
-        least = np.minimum(least, self._arc_least(p, psi, speed, cmax, r, v, acc, heads, t_turn))
+        arc = self._arc_least(p, psi, speed, cmax, r, v, acc, heads, t_turn, start=False)
+        least = np.minimum(least, arc)
         score = np.where(mask[:, None, :], least, np.inf).min(axis=2)
         score = np.where(ok, score, -np.inf)
         # prefer the heading nearest the goal among those within 1 m of the best
