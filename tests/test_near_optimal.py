@@ -151,7 +151,7 @@ PINNED = {
     "paper-head-on": 183.86,
     "paper-crossing": 185.87,
     "paper-turning": 186.08,
-    "paper-cosine": 189.79,
+    "paper-cosine": 190.06,
 }
 
 

@@ -95,6 +95,11 @@ class NearOptimalParams:
         plus ``switch_s`` seconds before the law switches sides (1 %, 2 s).
     horizon_s : float
         Longest look-ahead of any candidate, s (600).
+    manoeuvre_buffer_ratio : float
+        An intruder whose sensed lateral acceleration has changed between steps (one
+        that manoeuvres, like a cosine-turn intruder) is ridden this fraction of Rp
+        further out (1 %, 18 m for Rp = 6000 ft), because its constant-turn
+        prediction drifts from what it will do.
     min_horizon_s : float
         Shortest span over which a candidate's straight continuation must stay clear,
         s (30; or up to the goal if that is nearer): an edge whose own intruder is
@@ -134,6 +139,7 @@ class NearOptimalParams:
     switch_ratio: float = 0.01
     switch_s: float = 2.0
     horizon_s: float = 600.0
+    manoeuvre_buffer_ratio: float = 0.01
     min_horizon_s: float = 30.0
     turn_horizon_s: float = 120.0
     recovery_horizon_s: float = 60.0
@@ -182,6 +188,8 @@ class NearOptimal:
         self._edges: FloatArray | None = None  # last refined turning edges (E, M, 4)
         self._target = np.full(n_encounters, np.nan)  # last manoeuvre target
         self._acc = np.zeros((n_encounters, 0))  # this step's trusted accelerations
+        self._acc_seen = np.zeros((n_encounters, 0))  # the last step's
+        self._manoeuvring = np.zeros((n_encounters, 0), dtype=bool)  # acceleration changed
         self._plan_k = np.zeros(n_encounters, dtype=np.int64)  # candidate being flown
         self._plan_age = np.full(n_encounters, np.inf)  # s since the last full plan
 
@@ -195,20 +203,30 @@ class NearOptimal:
         psi = obs.heading
         speed = obs.speed
         cmax = obs.max_turn_rate
-        ride = obs.safety_radius * (1.0 + prm.buffer_ratio) + prm.buffer_m
         mask = obs.intruder_mask
         r = obs.intruder_position - p[:, None, :]  # (E, M, 2)
         # a turn is only predicted for an intruder that moves (a / V is its turn rate)
         vt = obs.intruder_velocity
         moving = vt[..., 0] ** 2 + vt[..., 1] ** 2 >= _MIN_SPEED**2
         self._acc = np.where(moving & mask, obs.intruder_acceleration, 0.0)
+        # an intruder whose sensed acceleration has changed is manoeuvring: its
+        # constant-turn prediction will be off, so it is given a wider riding radius
+        if self._acc_seen.shape == self._acc.shape:
+            changed = np.abs(self._acc - self._acc_seen) > 1e-9
+            self._manoeuvring = self._manoeuvring | (changed & obs.active[:, None])
+        else:
+            self._manoeuvring = np.zeros(self._acc.shape, dtype=bool)
+        self._acc_seen = self._acc
+        ride = (obs.safety_radius * (1.0 + prm.buffer_ratio) + prm.buffer_m)[:, None] + np.where(
+            self._manoeuvring, prm.manoeuvre_buffer_ratio * obs.safety_radius[:, None], 0.0
+        )  # (E, M)
         dist = np.sqrt(np.einsum("emi,emi->em", r, r))
         # a heading is clear when it keeps at least halfway between Rp and the riding
         # radius (edges are found at the riding radius, so an edge judged from a slightly
         # different point, or after a turn, is not lost to rounding), or than now if
         # already inside that (so riding the circle, or leaving it, stays feasible)
-        hold = 0.5 * (obs.safety_radius + ride)
-        floor = np.minimum(hold[:, None], dist) * (1.0 - 1e-9) - 1e-6
+        hold = 0.5 * (obs.safety_radius[:, None] + ride)
+        floor = np.minimum(hold, dist) * (1.0 - 1e-9) - 1e-6
         to_goal = obs.goal - p
         dist_goal = np.sqrt(np.einsum("ei,ei->e", to_goal, to_goal))
         chi_g = np.arctan2(to_goal[:, 1], to_goal[:, 0])
@@ -452,7 +470,8 @@ class NearOptimal:
         speed = obs.speed[rows]
         r_j = r[idx, j]
         v_j = v[idx, j]
-        e, ok = cone_edges(r_j, v_j, speed, ride)  # (n, 4)
+        ride_j = ride[idx, j]
+        e, ok = cone_edges(r_j, v_j, speed, ride_j)  # (n, 4)
         which = np.maximum(k - 1, 0) % 4
         target = e[idx, which]
         young &= ok[idx, which]
@@ -467,7 +486,7 @@ class NearOptimal:
         young &= ((dmin[:, 0, :] >= floor) | ~mask).all(axis=1)
         # the edge's rate of turn: where it will be seen from after one step
         ahead = r_j + (v_j - vel) * obs.dt
-        e2, _ = cone_edges(ahead, v_j, speed, ride)
+        e2, _ = cone_edges(ahead, v_j, speed, ride_j)
         return young, target, _wrap(e2[idx, which] - target)
 
     def _manoeuvre(
@@ -499,7 +518,7 @@ class NearOptimal:
         v = obs.intruder_velocity[rows]
         dt = obs.dt
 
-        edges, edge_ok = cone_edges(r, v, speed[:, None], ride[:, None])  # (n, M, 4)
+        edges, edge_ok = cone_edges(r, v, speed[:, None], ride)  # (n, M, 4)
         edge_ok &= mask[:, :, None]
         # where the step ends if flown along each edge: the edges' rate of turn
         # where each edge is seen from after one step flown along it: its rate of turn
@@ -509,7 +528,7 @@ class NearOptimal:
             ahead,
             np.broadcast_to(v[:, :, None, :], ahead.shape),
             speed[:, None, None],
-            ride[:, None, None],
+            ride[:, :, None],
         )  # (n, M, 4, 4): edge e of the step ahead is [..., e, e]
         shift = _wrap(np.diagonal(edges2, axis1=-2, axis2=-1) - edges)
         turning = (self._acc[rows] != 0.0) & mask
@@ -527,6 +546,7 @@ class NearOptimal:
         left_edge = np.concatenate([[False], np.tile([True, False, True, False], m)])
         acc = self._acc[rows]
         q_own = q[:, owner, :]  # (n, K, 2)
+        ride_own = ride[:, owner]  # (n, K)
         v_own = v[:, owner, :]
         # an edge is the heading to fly once the turn onto it is over: seen from where
         # that turn ends, with its (straight or static) intruder moved on meanwhile; two
@@ -536,7 +556,7 @@ class NearOptimal:
             for _ in range(2):
                 t_turn, p1, _ = _turn_onto(p, psi, speed, cmax, cand)
                 r1 = q_own + v_own * t_turn[..., None] - p1
-                e1, ok1 = cone_edges(r1, v_own, speed[:, None], ride[:, None])  # (n, K, 4)
+                e1, ok1 = cone_edges(r1, v_own, speed[:, None], ride_own)  # (n, K, 4)
                 e1 = np.take_along_axis(e1, np.broadcast_to(which[None, :, None], (n, k, 1)), 2)
                 ok1 = np.take_along_axis(ok1, np.broadcast_to(which[None, :, None], (n, k, 1)), 2)
                 cand = np.where(straight_edge, e1[..., 0], cand)
@@ -558,22 +578,22 @@ class NearOptimal:
         len_t = np.sqrt(np.sum(leg_t * leg_t, axis=-1))
         vleg_t = speed[:, None, None, None] * leg_t / np.maximum(len_t, 1e-9)[..., None]
         d_t, _ = hmd_straight(q_t - p_t, v_own[..., None, :] - vleg_t, len_t / speed[:, None, None])
-        ok_t = d_t >= ride[:, None, None]
+        ok_t = d_t >= ride_own[..., None]
         first = np.argmax(ok_t, axis=-1)[..., None]
         before = np.maximum(first - 1, 0)
         # between the grid times, where the leg's clearance crosses the riding radius
         # (linear), so the estimate moves smoothly from step to step
         t_b = np.take_along_axis(taus, first, -1)[..., 0]
         t_a = np.take_along_axis(taus, before, -1)[..., 0]
-        f_b = np.take_along_axis(d_t, first, -1)[..., 0] - ride[:, None]
-        f_a = np.take_along_axis(d_t, before, -1)[..., 0] - ride[:, None]
+        f_b = np.take_along_axis(d_t, first, -1)[..., 0] - ride_own
+        f_a = np.take_along_axis(d_t, before, -1)[..., 0] - ride_own
         frac = np.where(f_b > f_a, -f_a / np.where(f_b > f_a, f_b - f_a, 1.0), 1.0)
         t_leave = np.where(first[..., 0] > 0, t_a + np.clip(frac, 0.0, 1.0) * (t_b - t_a), t_b)
         t_leave = np.where(ok_t.any(axis=-1), t_leave, taus[..., -1])
         t_star = np.where(moving, t_leave, t_star)
         p_star = p1 + vel_c * t_star[..., None]
         direct = t_star + np.sqrt(np.sum((g1 - p_star) ** 2, axis=-1)) / speed[:, None]
-        paths = maneuver_paths(p1, g1, q1, ride[:, None])
+        paths = maneuver_paths(p1, g1, q1, ride_own)
         around = np.where(left_edge, paths.left_length, paths.right_length) / speed[:, None]
         travel = np.where(moving, direct, around)
         travel[:, 0] = np.sqrt(np.sum((g1[:, 0] - p1[:, 0]) ** 2, axis=-1)) / speed
@@ -741,7 +761,7 @@ class NearOptimal:
         )
         to_goal = obs.goal[rows][ee] - obs.position[rows][ee]
         span = np.minimum(np.sqrt(np.sum(to_goal**2, -1)) / speed, self.params.turn_horizon_s)
-        need = ride[ee]
+        need = ride[ee, mm]
         out_dir = np.where(kk % 2 == 0, 1.0, -1.0)  # left edges open to the left
 
         psi = obs.heading[rows][ee]
