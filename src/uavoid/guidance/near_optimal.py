@@ -47,6 +47,7 @@ _TWO_PI = 2.0 * np.pi
 _FAN = 24  # headings tried by the recovery
 _MIN_SPEED = 1e-3  # m/s: slower intruders are taken as static
 _ARC_SAMPLES = 12  # intervals of a turn checked against the intruders
+_EDGE_TOL_M = 0.05  # a turning intruder's refined edge clears the riding radius by at most this
 # s after a moving intruder's closest approach at which leaving its edge for the goal is tried
 _LEAVE_GRID = np.array([0.0, 1, 2, 4, 7, 10, 15, 20, 30, 45, 60, 90, 120, 180, 240, 360])
 
@@ -400,14 +401,16 @@ class NearOptimal:
         ``start=False`` the turn's first instant (where every heading is alike) is
         left out, so headings are told apart by where they lead.
         """
-        g = []
-        for i in range(0 if start else 1, _ARC_SAMPLES + 1):
-            tau = (i / _ARC_SAMPLES) * t_turn
-            _, pa, _ = _turn_onto(p, psi, speed, cmax, heads, limit=tau)
-            ra, _ = self._predict(r, v, acc, tau)
-            ra = ra - (pa - p[:, None, :])[:, :, None, :]
-            g.append(np.sum(ra * ra, axis=-1))
-        sq = np.stack(g)  # (N + 1, E', K, M)
+        n, k = heads.shape
+        frac = np.arange(0 if start else 1, _ARC_SAMPLES + 1) / _ARC_SAMPLES  # (S,)
+        s = frac.size
+        # every sample of every heading in one call: (E', K * S)
+        heads_s = np.repeat(heads, s, axis=1)
+        tau = (t_turn[:, :, None] * frac).reshape(n, k * s)
+        _, pa, _ = _turn_onto(p, psi, speed, cmax, heads_s, limit=tau)
+        ra, _ = self._predict(r, v, acc, tau)
+        ra = ra - (pa - p[:, None, :])[:, :, None, :]
+        sq = np.moveaxis(np.sum(ra * ra, axis=-1).reshape(n, k, s, -1), 2, 0)  # (S, E', K, M)
         mid = np.clip(np.argmin(sq, axis=0), 1, sq.shape[0] - 2)[None]
         g0 = np.take_along_axis(sq, mid - 1, 0)[0]
         g1 = np.take_along_axis(sq, mid, 0)[0]
@@ -820,6 +823,8 @@ class NearOptimal:
             lo = np.where(up, lo, mid)
             f_lo = np.where(up, f_lo, fm)
             side_kept = np.where(up, 1, -1).astype(np.int8)
+            if (~ok | (f_hi <= _EDGE_TOL_M)).all():
+                break  # every clear end is within _EDGE_TOL_M of the riding radius
         # started clear with nothing blocked nearby: the start is a clear heading, but no
         # edge to warm-start from next time (so it is searched afresh, not kept stale)
         keep_start = ~ok & clear_start
