@@ -636,8 +636,34 @@ class NearOptimal:
         # a leg that cuts into an intruder costs more the deeper it cuts (up to twice the
         # estimate through its centre): graded, so the choice does not flip on a graze
         enough = prm.leg_ratio * obs.safety_radius[rows]
-        depth = np.clip(1.0 - d_leg / enough[:, None, None], 0.0, 1.0)
-        depth = np.where(mask[:, None, :] & ~own_static, depth, 0.0).max(axis=2)
+        depth_j = np.clip(1.0 - d_leg / enough[:, None, None], 0.0, 1.0)
+        depth_j = np.where(mask[:, None, :] & ~own_static, depth_j, 0.0)
+        depth = depth_j.max(axis=2)
+        # except a leg whose only deep trouble is one other static intruder: it goes round
+        # that one, and the shorter tangent + arc + tangent from where the edge is left to
+        # the goal is added to the estimate instead (exact for that intruder, zero at a
+        # graze, so the choice does not flip); that cut is then not "deep" below. (Two or
+        # more cut statics keep the penalty: their roundings interact, and adding each
+        # one's separately underestimates a weave the turn rate may not allow.)
+        still = mask & (np.sum(v * v, axis=-1) <= 1e-6)  # (n, M)
+        cut_static = still[:, None, :] & ~own_static & (d_leg < ride[:, None, :])
+        depth_mov = np.where(still[:, None, :], 0.0, depth_j).max(axis=2)
+        cut_static &= ((cut_static.sum(axis=2) == 1) & (depth_mov <= 0.5))[..., None]
+        # only among static and straight intruders: beside a turning one (whose prediction
+        # is poor) committing to the exact rounding was seen to let it close in
+        cut_static &= ~(acc != 0.0).any(axis=1)[:, None, None]
+        if cut_static.any():
+            round_j = maneuver_paths(
+                p_leave[:, :, None, :],
+                goal[:, None, None, :],
+                q[:, None, :, :],
+                ride[:, None, :],
+            )
+            extra = np.minimum(round_j.left_length, round_j.right_length) - leg_len[..., None]
+            extra = np.where(cut_static, np.maximum(extra, 0.0), 0.0).sum(axis=2)
+            rounded = cut_static.any(axis=2)
+            est = np.where(rounded, est + extra / speed[:, None], est)
+            depth = np.where(rounded, depth_mov, depth)
         est = est * (1.0 + depth)
         # and a leg that runs deep into another intruder (below half of leg_ratio Rp) is
         # taken only when every feasible candidate's does (far from a graze: no flip-flop)
