@@ -15,7 +15,10 @@ the faster tangent. What changes (see ``docs/near-optimal.md``):
   fly-the-edge-then-direct round a moving one.
 * Hysteresis: a side (left or right of the goal bearing) once taken is kept
   until the goal is clear, unless the other side becomes clearly faster
-  (``switch_ratio``, ``switch_s``) or the committed side has no feasible heading.
+  (``switch_ratio``, ``switch_s``) or the committed side has no feasible heading;
+  the same margin holds between the edges of the committed edge's own intruder.
+  The committed edge stays feasible down to ``commit_ratio`` Rp, and the last
+  target is a candidate that stands in for it while it is lost for a step.
 * Heading tracking is dead-beat with feed-forward of the target's rate of turn,
   ``u = wrap(c - psi) / dt + dc/dt``, saturated at ``C``: it reaches a tangent
   without overshoot and then rides it (a static circle at ``V / R``).
@@ -133,6 +136,11 @@ class NearOptimalParams:
         noise on a straight tangent is not a turn (1e-4).
     turning_iterations : int
         Regula-falsi iterations refining a turning intruder's cone edges (8).
+    commit_ratio : float
+        The committed edge, and the last target held in its place, stay feasible
+        while they keep this fraction of Rp from every intruder (1.0; the other
+        candidates need halfway to the riding radius), so a plan being flown is not
+        dropped for a graze of a prediction that changes from step to step.
     """
 
     buffer_ratio: float = 5e-4
@@ -149,6 +157,7 @@ class NearOptimalParams:
     replan_s: float = 1.0
     deadband: float = 1e-4
     turning_iterations: int = 8
+    commit_ratio: float = 1.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -539,29 +548,49 @@ class NearOptimal:
             # the straight-line rate of turn says nothing of a turning intruder's edge
             shift = np.where(turning[:, :, None], 0.0, shift)
             edges, edge_ok = self._refine_turning(obs, rows, r, edges, edge_ok, turning, ride)
-        k = 1 + 4 * m
-        cand = np.concatenate([chi_g[:, None], edges.reshape(n, 4 * m)], axis=1)  # (n, K)
-        valid = np.concatenate([np.ones((n, 1), dtype=bool), edge_ok.reshape(n, 4 * m)], axis=1)
-        shift = np.concatenate([np.zeros((n, 1)), shift.reshape(n, 4 * m)], axis=1)
-        owner = np.concatenate([[0], np.repeat(np.arange(m), 4)])
-        which = np.concatenate([[0], np.tile(np.arange(4), m)])
+        # the last candidate is the committed plan's last target heading, held as flown
+        # (owner and side of the committed edge): it stands in for the committed edge
+        # while that edge is lost for a step (a turning intruder's edge that loses its
+        # bracket, a fixed point that jumps as a turn of about half a circle changes
+        # direction), so a flicker of the edge is not a change of plan
+        k_hold = 1 + 4 * m
+        k = k_hold + 1
+        plan_k = self._plan_k[rows]
+        held = self._target[rows]
+        hold_ok = (plan_k > 0) & np.isfinite(held)
+        plan_e = np.maximum(plan_k, 1)
+        cand = np.concatenate(
+            [chi_g[:, None], edges.reshape(n, 4 * m), np.where(hold_ok, held, 0.0)[:, None]],
+            axis=1,
+        )  # (n, K)
+        valid = np.concatenate(
+            [np.ones((n, 1), dtype=bool), edge_ok.reshape(n, 4 * m), hold_ok[:, None]], axis=1
+        )
+        shift = np.concatenate([np.zeros((n, 1)), shift.reshape(n, 4 * m), np.zeros((n, 1))], 1)
+        owner1 = np.concatenate([[0], np.repeat(np.arange(m), 4)])
+        which1 = np.concatenate([[0], np.tile(np.arange(4), m)])
+        left1 = np.concatenate([[False], np.tile([True, False, True, False], m)])
+        owner = np.concatenate([np.broadcast_to(owner1, (n, k_hold)), owner1[plan_e][:, None]], 1)
+        which = np.concatenate([np.broadcast_to(which1, (n, k_hold)), which1[plan_e][:, None]], 1)
+        left_edge = np.concatenate([np.broadcast_to(left1, (n, k_hold)), left1[plan_e][:, None]], 1)
         is_edge = np.arange(k) > 0
-        left_edge = np.concatenate([[False], np.tile([True, False, True, False], m)])
+        is_hold = np.arange(k) == k_hold
+        idx = np.arange(n)
         acc = self._acc[rows]
-        q_own = q[:, owner, :]  # (n, K, 2)
-        ride_own = ride[:, owner]  # (n, K)
-        v_own = v[:, owner, :]
+        q_own = q[idx[:, None], owner, :]  # (n, K, 2)
+        ride_own = ride[idx[:, None], owner]  # (n, K)
+        v_own = v[idx[:, None], owner, :]
         # an edge is the heading to fly once the turn onto it is over: seen from where
         # that turn ends, with its (straight or static) intruder moved on meanwhile; two
-        # passes of the fixed point heading -> turn -> edge
-        straight_edge = is_edge[None, :] & (acc[:, owner] == 0.0)
+        # passes of the fixed point heading -> turn -> edge (not the held heading)
+        straight_edge = is_edge[None, :] & ~is_hold[None, :] & (acc[idx[:, None], owner] == 0.0)
         if straight_edge.any():
             for _ in range(2):
                 t_turn, p1, _ = _turn_onto(p, psi, speed, cmax, cand)
                 r1 = q_own + v_own * t_turn[..., None] - p1
                 e1, ok1 = cone_edges(r1, v_own, speed[:, None], ride_own)  # (n, K, 4)
-                e1 = np.take_along_axis(e1, np.broadcast_to(which[None, :, None], (n, k, 1)), 2)
-                ok1 = np.take_along_axis(ok1, np.broadcast_to(which[None, :, None], (n, k, 1)), 2)
+                e1 = np.take_along_axis(e1, which[:, :, None], 2)
+                ok1 = np.take_along_axis(ok1, which[:, :, None], 2)
                 cand = np.where(straight_edge, e1[..., 0], cand)
                 valid = np.where(straight_edge, valid & ok1[..., 0], valid)
 
@@ -610,12 +639,25 @@ class NearOptimal:
         to_goal_s = np.sqrt(np.sum((g1 - p1) ** 2, axis=-1)) / speed[:, None]
         floor_s = np.minimum(prm.min_horizon_s, to_goal_s)
         horizon = np.where(is_edge, np.minimum(np.maximum(t_star, floor_s), prm.horizon_s), 0.0)
+        # the held heading is flown on as it is, not to a tangent point: judged over at
+        # least the recovery span (it may already be past its intruder's closest approach)
+        horizon[:, k_hold] = np.minimum(
+            np.maximum(horizon[:, k_hold], prm.recovery_horizon_s), prm.horizon_s
+        )
         r1, v1 = self._predict(r, v, acc, t_turn)
         r1 = r1 - (p1 - p[:, None, :])[:, :, None, :]
         dmin, _ = self._least_distance(r1, v1, acc, mask, vel_c, horizon)
         arc = self._arc_least(p, psi, speed, cmax, r, v, acc, cand, t_turn)
         dmin = np.minimum(dmin, arc)
-        clear = (dmin >= floor[:, None, :]) | ~mask[:, None, :]
+        # the committed edge, and the heading held for it, stay clear down to
+        # commit_ratio Rp (or the distance now, if already inside): a plan being flown is
+        # not dropped for a graze that the margin of the others is there to avoid
+        kk = np.arange(k)[None, :]
+        mine = (kk == plan_k[:, None]) | (is_hold[None, :] & hold_ok[:, None])
+        rp = obs.safety_radius[rows]
+        relaxed = np.minimum(prm.commit_ratio * rp[:, None], dist) * (1.0 - 1e-9) - 1e-6
+        floor_k = np.where(mine[..., None], relaxed[:, None, :], floor[:, None, :])
+        clear = (dmin >= floor_k) | ~mask[:, None, :]
         feasible = valid & clear.all(axis=2)
         feasible[:, 0] = False  # the caller found the goal bearing blocked
         # then the leg to the goal from where the edge is left, against every intruder
@@ -632,7 +674,7 @@ class NearOptimal:
         )
         # (a static intruder's own rounding is in the time estimate: its leg is from the
         # tangent point; a moving one's edge is left only where the leg clears it)
-        own_static = (owner[None, :, None] == np.arange(m)[None, None, :]) & ~moving[..., None]
+        own_static = (owner[:, :, None] == np.arange(m)[None, None, :]) & ~moving[..., None]
         # a leg that cuts into an intruder costs more the deeper it cuts (up to twice the
         # estimate through its centre): graded, so the choice does not flip on a graze
         enough = prm.leg_ratio * obs.safety_radius[rows]
@@ -671,10 +713,17 @@ class NearOptimal:
         strict = feasible & ~deep
         feasible = np.where(strict.any(axis=1)[:, None], strict, feasible)
 
-        # hysteresis on the side of the goal bearing
+        # the held heading only stands in for a committed edge that is not feasible
+        feasible[:, k_hold] &= ~(feasible & mine & ~is_hold[None, :]).any(axis=1)
+
+        # hysteresis on the side of the goal bearing, and on the candidate within a side
         side_k = np.where(is_edge, np.sign(_wrap(cand - chi_g[:, None])), 0).astype(np.int8)
         committed = self._side[rows][:, None]
         penalty = (committed != 0) & (side_k == -committed)
+        # (between the edges of the committed edge's own intruder only: another intruder's
+        # edge on the same side is a hand-over that the riding of a circle cannot see)
+        same_owner = owner == owner1[plan_e][:, None]
+        penalty |= (plan_k[:, None] > 0) & is_edge[None, :] & ~mine & same_owner
         cost = np.where(penalty, est * (1.0 + prm.switch_ratio) + prm.switch_s, est)
         cost = np.where(feasible, cost, np.inf)
         best = np.argmin(cost, axis=1)
@@ -724,6 +773,7 @@ class NearOptimal:
             nxt[sel] = 0.0
             best[sel] = -1
         side = np.where(best > 0, side_k[idx, np.maximum(best, 0)], 0).astype(np.int8)
+        best = np.where(best == k_hold, plan_k, best)
         return target, nxt, best, side
 
     def _least_bad(
