@@ -169,3 +169,27 @@ def test_paper_scenarios(sid: str, paper_runs: dict[str, object]) -> None:
     assert m["time_in_violation_s"] == 0.0
     assert m["arrival_time_s"] == pytest.approx(PINNED[sid], abs=0.05)
     assert m["turn_rate_sign_changes"] <= 4
+
+
+# random encounters (seed 1) where earlier versions lost separation, wandered or chattered:
+# an overtaking intruder met in an unchecked turn (0193), a large turn judged as if already
+# on the new heading (0199), an edge judged on its first instant alone (0027), a turn's
+# closest approach between samples (0103), a static detour costed as a cut (0119, 0056)
+REGRESSIONS = (27, 56, 103, 119, 193, 199)
+
+
+@pytest.fixture(scope="module")
+def regression_runs() -> object:
+    from uavoid.suite import random_suite
+
+    suite = random_suite(200, seed=1)
+    return simulate([suite[i] for i in REGRESSIONS], "near-optimal", record=False)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("pos", range(len(REGRESSIONS)))
+def test_random_regressions_keep_separation(pos: int, regression_runs: object) -> None:
+    res = regression_runs
+    assert res.arrived[pos]  # type: ignore[attr-defined]
+    assert res.min_separation_m[pos] >= 6000 * FT - 1 * FT  # type: ignore[attr-defined]
+    assert res.turn_rate_sign_changes[pos] <= 4  # type: ignore[attr-defined]
