@@ -141,6 +141,12 @@ class NearOptimalParams:
         while they keep this fraction of Rp from every intruder (1.0; the other
         candidates need halfway to the riding radius), so a plan being flown is not
         dropped for a graze of a prediction that changes from step to step.
+    formation_ratio : float
+        Within this fraction of Rp of a turning intruder whose edge is committed (riding
+        it), the last target stands in for the edge while it keeps the other candidates'
+        margin and is no slower (1.01): that edge turns with its intruder, so taking it
+        afresh every step keeps formation with the intruder (past the goal, never
+        breaking away) instead of flying the straight plan its estimate is for.
     """
 
     buffer_ratio: float = 5e-4
@@ -158,6 +164,7 @@ class NearOptimalParams:
     deadband: float = 1e-4
     turning_iterations: int = 8
     commit_ratio: float = 1.0
+    formation_ratio: float = 1.01
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -714,7 +721,17 @@ class NearOptimal:
         feasible = np.where(strict.any(axis=1)[:, None], strict, feasible)
 
         # the held heading only stands in for a committed edge that is not feasible
-        feasible[:, k_hold] &= ~(feasible & mine & ~is_hold[None, :]).any(axis=1)
+        # (or, riding a turning intruder's edge, while it keeps the others' margin and is
+        # no slower: that edge turns with its intruder, and re-taking it every step keeps
+        # formation with the intruder instead of flying the plan the estimate is for)
+        own_j = owner1[plan_e]
+        own_turns = (acc[idx, own_j] != 0.0) & (dist[idx, own_j] <= prm.formation_ratio * rp)
+        hold_free = own_turns & ((dmin[:, k_hold] >= floor) | ~mask).all(axis=1)
+        est_mine = np.where(mine & ~is_hold[None, :], est, np.inf).min(1)
+        hold_free &= est[:, k_hold] <= est_mine * (1.0 + prm.switch_ratio) + prm.switch_s
+        feasible[:, k_hold] &= ~(feasible & mine & ~is_hold[None, :]).any(axis=1) | hold_free
+        # (it then replaces the edge, whose estimate it ties)
+        feasible &= ~(hold_free[:, None] & feasible[:, k_hold, None] & mine & ~is_hold[None, :])
 
         # hysteresis on the side of the goal bearing, and on the candidate within a side
         side_k = np.where(is_edge, np.sign(_wrap(cand - chi_g[:, None])), 0).astype(np.int8)
