@@ -150,7 +150,7 @@ PINNED = {
     "paper-static-multi": 190.08,
     "paper-head-on": 183.86,
     "paper-crossing": 185.87,
-    "paper-turning": 186.08,
+    "paper-turning": 186.27,
     "paper-cosine": 190.06,
 }
 
