@@ -84,6 +84,36 @@ def _turn_onto(
     return t_turn, end, vel
 
 
+def _least_turn_then_straight(
+    r: FloatArray,
+    v: FloatArray,
+    acc: FloatArray,
+    vel: FloatArray,
+    horizon: FloatArray,
+    trust: FloatArray,
+    straight: NDArray[np.bool_],
+) -> tuple[FloatArray, FloatArray]:
+    """Least distance and its time over ``[0, horizon]`` to a turn-then-straight intruder.
+
+    ``r``, ``v``, ``vel`` (N, 2): intruder relative position and velocity, ownship
+    velocity (flown straight); ``acc``, ``horizon``, ``trust`` (N,). The intruder
+    keeps its constant turn for ``trust`` s; after that, where ``straight``, it
+    flies straight on (elsewhere the search stops at ``trust``).
+    """
+    d, t = least_distance_turn(r, v, acc, vel, np.minimum(horizon, trust))
+    d, t = np.array(d, dtype=float), np.array(t, dtype=float)
+    more = straight & (horizon > trust)
+    if more.any():
+        model = Turn.from_state(r[more], v[more], acc[more])
+        tt = trust[more]
+        r_t = model.position(tt) - vel[more] * tt[:, None]
+        d2, t2 = hmd_straight(r_t, model.velocity(tt) - vel[more], horizon[more] - tt)
+        closer = d2 < d[more]
+        d[more] = np.where(closer, d2, d[more])
+        t[more] = np.where(closer, tt + t2, t[more])
+    return d, t
+
+
 @dataclass(frozen=True)
 class NearOptimalParams:
     """Named margins and hysteresis of the ``near-optimal`` law (all SI).
@@ -114,6 +144,20 @@ class NearOptimalParams:
         most this span, so a manoeuvring intruder does not sweep out a whole
         circle of blocked headings. A conflict further ahead is seen as it
         comes within the span.
+    manoeuvre_turn_s : float
+        How far ahead a fast manoeuvring intruder (see ``manoeuvre_buffer_ratio`` and
+        ``manoeuvre_fast_ratio``) is trusted to keep its sensed lateral acceleration,
+        s (5); beyond that it is predicted to fly straight on along its velocity at
+        that time, up to the candidate's horizon, so a weaving intruder neither
+        blocks a long arc of headings with a turn it will not keep nor drops out of
+        the check after ``turn_horizon_s``.
+    manoeuvre_fast_ratio : float
+        Only a manoeuvring intruder faster than this multiple of the ownship's speed
+        gets the short trust of ``manoeuvre_turn_s`` (1.02): one alongside that the
+        ownship cannot outrun would otherwise keep it from crossing behind for as
+        long as the constant-turn guess blocks that side; a slower one (or one of
+        equal speed, like the paper's cosine intruder) keeps the constant-turn
+        prediction over ``turn_horizon_s``.
     recovery_horizon_s : float
         Span over which a recovery heading's least distance is judged, s (60).
     recovery_ratio : float
@@ -157,6 +201,8 @@ class NearOptimalParams:
     manoeuvre_buffer_ratio: float = 0.01
     min_horizon_s: float = 30.0
     turn_horizon_s: float = 120.0
+    manoeuvre_turn_s: float = 5.0
+    manoeuvre_fast_ratio: float = 1.02
     recovery_horizon_s: float = 60.0
     recovery_ratio: float = 0.98
     leg_ratio: float = 0.9
@@ -207,6 +253,7 @@ class NearOptimal:
         self._acc = np.zeros((n_encounters, 0))  # this step's trusted accelerations
         self._acc_seen = np.zeros((n_encounters, 0))  # the last step's
         self._manoeuvring = np.zeros((n_encounters, 0), dtype=bool)  # acceleration changed
+        self._man_fast = np.zeros((n_encounters, 0), dtype=bool)  # ... and fast: short trust
         self._plan_k = np.zeros(n_encounters, dtype=np.int64)  # candidate being flown
         self._plan_age = np.full(n_encounters, np.inf)  # s since the last full plan
 
@@ -234,6 +281,9 @@ class NearOptimal:
         else:
             self._manoeuvring = np.zeros(self._acc.shape, dtype=bool)
         self._acc_seen = self._acc
+        # a fast one (see manoeuvre_fast_ratio) is trusted to keep its turn only briefly
+        fast = vt[..., 0] ** 2 + vt[..., 1] ** 2 > (prm.manoeuvre_fast_ratio * speed[:, None]) ** 2
+        self._man_fast = self._manoeuvring & fast
         ride = (obs.safety_radius * (1.0 + prm.buffer_ratio) + prm.buffer_m)[:, None] + np.where(
             self._manoeuvring, prm.manoeuvre_buffer_ratio * obs.safety_radius[:, None], 0.0
         )  # (E, M)
@@ -258,6 +308,7 @@ class NearOptimal:
             mask,
             vel_g[:, None, :],
             horizon_g[:, None],
+            self._man_fast,
         )
         clear = ((d_g[:, 0, :] >= floor) | ~mask).all(axis=1)
         # the turn onto the goal bearing counts: where that turn is more than a step's
@@ -328,6 +379,7 @@ class NearOptimal:
         mask: NDArray[np.bool_],
         vel: FloatArray,
         horizon: FloatArray,
+        man: NDArray[np.bool_],
     ) -> tuple[FloatArray, FloatArray]:
         """Least distance to every intruder over ``[0, horizon]`` flying ``vel`` straight.
 
@@ -335,7 +387,9 @@ class NearOptimal:
         candidate (E', K, M, 2); ``acc``, ``mask``: (E', M); ``vel`` (E', K, 2),
         ``horizon`` (E', K). Returns (E', K, M) distance and time. Straight and
         static intruders in closed form; turning ones (a sensed lateral
-        acceleration) exactly against their constant-turn prediction.
+        acceleration) exactly against their constant-turn prediction, over at most
+        ``turn_horizon_s``; a fast manoeuvring one (``man``, (E', M)) turns for
+        ``manoeuvre_turn_s`` and then flies straight on up to the horizon.
         """
         k = vel.shape[1]
         r4 = r if r.ndim == 4 else np.broadcast_to(r[:, None], (r.shape[0], k, *r.shape[1:]))
@@ -347,12 +401,20 @@ class NearOptimal:
             ee = np.repeat(ee, k)
             mm = np.repeat(mm, k)
             kk = np.tile(np.arange(k), ee.size // k)
-            d_t, t_t = least_distance_turn(
+            straight = man[ee, mm]
+            trust = np.where(
+                straight,
+                min(self.params.manoeuvre_turn_s, self.params.turn_horizon_s),
+                self.params.turn_horizon_s,
+            )
+            d_t, t_t = _least_turn_then_straight(
                 r4[ee, kk, mm],
                 v4[ee, kk, mm],
                 acc[ee, mm],
                 vel[ee, kk],
-                np.minimum(horizon[ee, kk], self.params.turn_horizon_s),
+                horizon[ee, kk],
+                trust,
+                straight,
             )
             d[ee, kk, mm] = d_t
             t[ee, kk, mm] = t_t
@@ -380,16 +442,17 @@ class NearOptimal:
         mask = obs.intruder_mask[rows]
         v = obs.intruder_velocity[rows]
         acc = self._acc[rows]
+        man = self._man_fast[rows]
         heads = chi_g[:, None]
         t_turn, p1, _ = _turn_onto(p, psi, speed, cmax, heads)
-        least = self._arc_least(p, psi, speed, cmax, r, v, acc, heads, t_turn)[:, 0, :]
-        r1, v1 = self._predict(r, v, acc, t_turn)
+        least = self._arc_least(p, psi, speed, cmax, r, v, acc, man, heads, t_turn)[:, 0, :]
+        r1, v1 = self._predict(r, v, acc, man, t_turn)
         r1 = r1 - (p1 - p[:, None, :])[:, :, None, :]
         leg = obs.goal[rows][:, None, :] - p1
         leg_len = np.sqrt(np.sum(leg * leg, axis=-1))
         vel = speed[:, None, None] * leg / np.maximum(leg_len, 1e-9)[..., None]
         span = np.minimum(leg_len / np.maximum(speed, 1e-9)[:, None], prm.horizon_s)
-        d_leg, _ = self._least_distance(r1, v1, acc, mask, vel, span)
+        d_leg, _ = self._least_distance(r1, v1, acc, mask, vel, span, man)
         least = np.minimum(least, d_leg[:, 0, :])
         ok = np.asarray(((least >= floor) | ~mask).all(axis=1), dtype=bool)
         return ok
@@ -403,6 +466,7 @@ class NearOptimal:
         r: FloatArray,
         v: FloatArray,
         acc: FloatArray,
+        man: NDArray[np.bool_],
         heads: FloatArray,
         t_turn: FloatArray,
         start: bool = True,
@@ -424,7 +488,7 @@ class NearOptimal:
         heads_s = np.repeat(heads, s, axis=1)
         tau = (t_turn[:, :, None] * frac).reshape(n, k * s)
         _, pa, _ = _turn_onto(p, psi, speed, cmax, heads_s, limit=tau)
-        ra, _ = self._predict(r, v, acc, tau)
+        ra, _ = self._predict(r, v, acc, man, tau)
         ra = ra - (pa - p[:, None, :])[:, :, None, :]
         sq = np.moveaxis(np.sum(ra * ra, axis=-1).reshape(n, k, s, -1), 2, 0)  # (S, E', K, M)
         mid = np.clip(np.argmin(sq, axis=0), 1, sq.shape[0] - 2)[None]
@@ -437,14 +501,19 @@ class NearOptimal:
         least: FloatArray = np.sqrt(np.maximum(np.minimum(vertex, sq.min(axis=0)), 0.0))
         return least
 
-    @staticmethod
     def _predict(
-        r: FloatArray, v: FloatArray, acc: FloatArray, tau: FloatArray
+        self,
+        r: FloatArray,
+        v: FloatArray,
+        acc: FloatArray,
+        man: NDArray[np.bool_],
+        tau: FloatArray,
     ) -> tuple[FloatArray, FloatArray]:
         """Intruders' relative position and velocity after ``tau`` (E', K) seconds.
 
-        ``r``, ``v`` (E', M, 2), ``acc`` (E', M); returns (E', K, M, 2) each, on the
-        constant-turn prediction (straight where ``acc == 0``); positions relative to
+        ``r``, ``v`` (E', M, 2), ``acc``, ``man`` (E', M); returns (E', K, M, 2) each,
+        on the constant-turn prediction (straight where ``acc == 0``; a fast
+        manoeuvring intruder flies straight on after ``manoeuvre_turn_s``); positions relative to
         where the ownship is *now*.
         """
         n, m = acc.shape
@@ -458,7 +527,13 @@ class NearOptimal:
             np.broadcast_to(acc[:, None], (n, k, m)).reshape(-1),
         )
         t = np.broadcast_to(tau[:, :, None], (n, k, m)).reshape(-1)
-        return model.position(t).reshape(n, k, m, 2), model.velocity(t).reshape(n, k, m, 2)
+        trust = min(self.params.manoeuvre_turn_s, self.params.turn_horizon_s)
+        t_c = np.where(
+            np.broadcast_to(man[:, None], (n, k, m)).reshape(-1), np.minimum(t, trust), t
+        )
+        vel = model.velocity(t_c)
+        pos = model.position(t_c) + vel * (t - t_c)[:, None]
+        return pos.reshape(n, k, m, 2), vel.reshape(n, k, m, 2)
 
     def _track(
         self,
@@ -501,7 +576,8 @@ class NearOptimal:
         _, t_star = hmd_straight(r_j, v_j - vel, np.full(n, np.inf))
         horizon = np.minimum(t_star, self.params.horizon_s)[:, None]
         mask = obs.intruder_mask[rows]
-        dmin, _ = self._least_distance(r, v, acc, mask, vel[:, None, :], horizon)
+        man = self._man_fast[rows]
+        dmin, _ = self._least_distance(r, v, acc, mask, vel[:, None, :], horizon, man)
         young &= ((dmin[:, 0, :] >= floor) | ~mask).all(axis=1)
         # the edge's rate of turn: where it will be seen from after one step
         ahead = r_j + (v_j - vel) * obs.dt
@@ -651,10 +727,11 @@ class NearOptimal:
         horizon[:, k_hold] = np.minimum(
             np.maximum(horizon[:, k_hold], prm.recovery_horizon_s), prm.horizon_s
         )
-        r1, v1 = self._predict(r, v, acc, t_turn)
+        man = self._man_fast[rows]
+        r1, v1 = self._predict(r, v, acc, man, t_turn)
         r1 = r1 - (p1 - p[:, None, :])[:, :, None, :]
-        dmin, _ = self._least_distance(r1, v1, acc, mask, vel_c, horizon)
-        arc = self._arc_least(p, psi, speed, cmax, r, v, acc, cand, t_turn)
+        dmin, _ = self._least_distance(r1, v1, acc, mask, vel_c, horizon, man)
+        arc = self._arc_least(p, psi, speed, cmax, r, v, acc, man, cand, t_turn)
         dmin = np.minimum(dmin, arc)
         # the committed edge, and the heading held for it, stay clear down to
         # commit_ratio Rp (or the distance now, if already inside): a plan being flown is
@@ -670,14 +747,14 @@ class NearOptimal:
         # then the leg to the goal from where the edge is left, against every intruder
         # but the edge's own (whose rounding the time estimate already counts): a
         # heading that leads into a second intruder's path is taken only if none is clear
-        r2, v2 = self._predict(r, v, acc, t_turn + horizon)
+        r2, v2 = self._predict(r, v, acc, man, t_turn + horizon)
         p_leave = p1 + vel_c * horizon[..., None]
         r2 = r2 - (p_leave - p[:, None, :])[:, :, None, :]
         leg = goal[:, None, :] - p_leave
         leg_len = np.sqrt(np.sum(leg * leg, axis=-1))
         vel_leg = speed[:, None, None] * leg / np.maximum(leg_len, 1e-9)[..., None]
         d_leg, _ = self._least_distance(
-            r2, v2, acc, mask, vel_leg, np.minimum(leg_len / speed[:, None], prm.horizon_s)
+            r2, v2, acc, mask, vel_leg, np.minimum(leg_len / speed[:, None], prm.horizon_s), man
         )
         # (a static intruder's own rounding is in the time estimate: its leg is from the
         # tangent point; a moving one's edge is left only where the leg clears it)
@@ -780,6 +857,7 @@ class NearOptimal:
                 r[sel],
                 v[sel],
                 acc[sel],
+                man[sel],
                 mask[sel],
                 heads,
                 ok_h,
@@ -802,6 +880,7 @@ class NearOptimal:
         r: FloatArray,
         v: FloatArray,
         acc: FloatArray,
+        man: NDArray[np.bool_],
         mask: NDArray[np.bool_],
         heads: FloatArray,
         ok: NDArray[np.bool_],
@@ -815,11 +894,11 @@ class NearOptimal:
         feasible candidate does not throw the aircraft round.
         """
         t_turn, p1, vel = _turn_onto(p, psi, speed, cmax, heads)
-        rel1, v1 = self._predict(r, v, acc, t_turn)
+        rel1, v1 = self._predict(r, v, acc, man, t_turn)
         rel1 = rel1 - (p1 - p[:, None, :])[:, :, None, :]
         span = np.full(heads.shape, self.params.recovery_horizon_s)
-        least, _ = self._least_distance(rel1, v1, acc, mask, vel, span)
-        arc = self._arc_least(p, psi, speed, cmax, r, v, acc, heads, t_turn, start=False)
+        least, _ = self._least_distance(rel1, v1, acc, mask, vel, span, man)
+        arc = self._arc_least(p, psi, speed, cmax, r, v, acc, man, heads, t_turn, start=False)
         least = np.minimum(least, arc)
         score = np.where(mask[:, None, :], least, np.inf).min(axis=2)
         score = np.where(ok, score, -np.inf)
@@ -856,7 +935,11 @@ class NearOptimal:
             r[ee, mm], obs.intruder_velocity[rows][ee, mm], self._acc[rows][ee, mm]
         )
         to_goal = obs.goal[rows][ee] - obs.position[rows][ee]
-        span = np.minimum(np.sqrt(np.sum(to_goal**2, -1)) / speed, self.params.turn_horizon_s)
+        straight = self._man_fast[rows][ee, mm]
+        trust_s = min(self.params.manoeuvre_turn_s, self.params.turn_horizon_s)
+        trust = np.where(straight, trust_s, self.params.turn_horizon_s)
+        span = np.sqrt(np.sum(to_goal**2, -1)) / speed
+        span = np.minimum(span, np.where(straight, self.params.horizon_s, trust))
         need = ride[ee, mm]
         out_dir = np.where(kk % 2 == 0, 1.0, -1.0)  # left edges open to the left
 
@@ -868,8 +951,11 @@ class NearOptimal:
             # flown from where the turn onto it ends, like every candidate is judged
             t_turn, p1, vel = _turn_onto(p0, psi, speed, cmax, heading[:, None])
             t1 = t_turn[:, 0]
-            d_t, _ = least_distance_turn(
-                model.position(t1) - p1[:, 0], model.velocity(t1), model.accel, vel[:, 0], span
+            t_c = np.where(straight, np.minimum(t1, trust_s), t1)
+            v1 = model.velocity(t_c)
+            r1 = model.position(t_c) + v1 * (t1 - t_c)[:, None] - p1[:, 0]
+            d_t, _ = _least_turn_then_straight(
+                r1, v1, model.accel, vel[:, 0], span, trust, straight
             )
             return np.asarray(d_t - need)
 
