@@ -59,6 +59,13 @@ def _wrap(a: FloatArray) -> FloatArray:
     return np.pi - np.mod(np.pi - a, _TWO_PI)
 
 
+def _floor(keep: FloatArray, dist: FloatArray) -> FloatArray:
+    """Least distance a heading must keep: ``keep``, or the distance now if already
+    closer (so leaving, or riding, a circle stays feasible), less a rounding hair."""
+    out: FloatArray = np.minimum(keep, dist) * (1.0 - 1e-9) - 1e-6
+    return out
+
+
 def _turn_onto(
     p: FloatArray,
     psi: FloatArray,
@@ -293,7 +300,7 @@ class NearOptimal:
         # different point, or after a turn, is not lost to rounding), or than now if
         # already inside that (so riding the circle, or leaving it, stays feasible)
         hold = 0.5 * (obs.safety_radius[:, None] + ride)
-        floor = np.minimum(hold, dist) * (1.0 - 1e-9) - 1e-6
+        floor = _floor(hold, dist)
         to_goal = obs.goal - p
         dist_goal = np.sqrt(np.einsum("ei,ei->e", to_goal, to_goal))
         chi_g = np.arctan2(to_goal[:, 1], to_goal[:, 0])
@@ -310,7 +317,7 @@ class NearOptimal:
             horizon_g[:, None],
             self._man_fast,
         )
-        clear = ((d_g[:, 0, :] >= floor) | ~mask).all(axis=1)
+        clear = np.asarray(((d_g[:, 0, :] >= floor) | ~mask).all(axis=1), dtype=bool)
         # the turn onto the goal bearing counts: where that turn is more than a step's
         # worth, the turn and the leg to the goal from where it ends must be clear too
         # (else an overtaking or crossing intruder is met in the turn)
@@ -682,7 +689,7 @@ class NearOptimal:
         q1 = q_own + v_own * t_turn[..., None]
         _, t_star = hmd_straight(q1 - p1, v_own - vel_c, np.full((n, k), np.inf))
         g1 = goal[:, None, :]
-        moving = np.sum(v_own * v_own, axis=-1) > 1e-6
+        moving = np.sum(v_own * v_own, axis=-1) > _MIN_SPEED**2
         # a moving intruder's edge is flown until the direct leg to the goal clears that
         # intruder (not merely until it is passed: the goal may lie behind it), found on a
         # grid of times from its closest approach on
@@ -739,7 +746,7 @@ class NearOptimal:
         kk = np.arange(k)[None, :]
         mine = (kk == plan_k[:, None]) | (is_hold[None, :] & hold_ok[:, None])
         rp = obs.safety_radius[rows]
-        relaxed = np.minimum(prm.commit_ratio * rp[:, None], dist) * (1.0 - 1e-9) - 1e-6
+        relaxed = _floor(prm.commit_ratio * rp[:, None], dist)
         floor_k = np.where(mine[..., None], relaxed[:, None, :], floor[:, None, :])
         clear = (dmin >= floor_k) | ~mask[:, None, :]
         feasible = valid & clear.all(axis=2)
@@ -771,7 +778,7 @@ class NearOptimal:
         # graze, so the choice does not flip); that cut is then not "deep" below. (Two or
         # more cut statics keep the penalty: their roundings interact, and adding each
         # one's separately underestimates a weave the turn rate may not allow.)
-        still = mask & (np.sum(v * v, axis=-1) <= 1e-6)  # (n, M)
+        still = mask & (np.sum(v * v, axis=-1) <= _MIN_SPEED**2)  # (n, M)
         cut_static = still[:, None, :] & ~own_static & (d_leg < ride[:, None, :])
         depth_mov = np.where(still[:, None, :], 0.0, depth_j).max(axis=2)
         cut_static &= ((cut_static.sum(axis=2) == 1) & (depth_mov <= 0.5))[..., None]
