@@ -1212,7 +1212,37 @@ class _Runner:
             self.problems[n, m] = _Problem(self.scenario, n, m, settings, self.sc)
         return self.problems[n, m]
 
-    def _record(self, outcome: StartOutcome) -> None:
+    def _record(
+        self,
+        guess: _Guess,
+        *,
+        converged: bool,
+        verified: bool,
+        sol: _Guess,
+        ver: Verification | None,
+        iterations: int,
+        started: float,
+        status: str,
+        subpoints: int,
+        stage: str,
+        nodes: int,
+    ) -> None:
+        """Keep (and report) one solve's outcome; ``started`` is its perf_counter start."""
+        with_intruders = bool(self.scenario.intruders)
+        outcome = StartOutcome(
+            label=guess.label,
+            converged=converged,
+            verified=verified,
+            time_s=sol.t_final if ver is not None else None,
+            min_separation_m=ver.min_separation_m if ver and with_intruders else None,
+            goal_error_m=ver.goal_error_m if ver is not None else None,
+            iterations=iterations,
+            solve_time_s=time.perf_counter() - started,
+            status=status,
+            subpoints=subpoints,
+            stage=stage,
+            nodes=nodes,
+        )
         self.outcomes.append(outcome)
         if self.progress is not None:
             self.total = max(self.total, len(self.outcomes))
@@ -1246,20 +1276,17 @@ class _Runner:
         verified = ok and ver is not None and ver.ok
         index = len(self.outcomes)
         self._record(
-            StartOutcome(
-                label=guess.label,
-                converged=ok,
-                verified=verified,
-                time_s=sol.t_final if ver is not None else None,
-                min_separation_m=ver.min_separation_m if ver and scenario.intruders else None,
-                goal_error_m=ver.goal_error_m if ver is not None else None,
-                iterations=iters,
-                solve_time_s=time.perf_counter() - ts,
-                status=status,
-                subpoints=m,
-                stage=stage,
-                nodes=self.n,
-            )
+            guess,
+            converged=ok,
+            verified=verified,
+            sol=sol,
+            ver=ver,
+            iterations=iters,
+            started=ts,
+            status=status,
+            subpoints=m,
+            stage=stage,
+            nodes=self.n,
         )
         if verified and ver is not None and (self.best is None or sol.t_final < self.best[0]):
             self.best = (sol.t_final, index, path, ver)
@@ -1274,20 +1301,17 @@ class _Runner:
         w, ok, status, iters = prob.solve(prob.pack(guess))
         sol, path, ver = _evaluate(scenario, prob, w, cs)
         self._record(
-            StartOutcome(
-                label=guess.label,
-                converged=ok,
-                verified=False,
-                time_s=sol.t_final if ver is not None else None,
-                min_separation_m=ver.min_separation_m if ver and scenario.intruders else None,
-                goal_error_m=ver.goal_error_m if ver is not None else None,
-                iterations=iters,
-                solve_time_s=time.perf_counter() - ts,
-                status=status,
-                subpoints=m,
-                stage="coarse",
-                nodes=n,
-            )
+            guess,
+            converged=ok,
+            verified=False,
+            sol=sol,
+            ver=ver,
+            iterations=iters,
+            started=ts,
+            status=status,
+            subpoints=m,
+            stage="coarse",
+            nodes=n,
         )
         if ver is None:
             return None
