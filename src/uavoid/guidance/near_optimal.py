@@ -1,4 +1,4 @@
-"""The ``near-optimal`` guidance law: the paper's idea without its chattering.
+"""The ``near-optimal`` guidance law: the paper's idea, with hysteresis against its chattering.
 
 The paper's idea is kept: fly straight to the goal while that is clear;
 otherwise compare the time of going round on the left and on the right and take
@@ -230,7 +230,7 @@ class NearOptimalParams:
 
 @register_law("near-optimal")
 class NearOptimal:
-    """Chattering-free, separation-keeping law for several moving and turning intruders.
+    """Separation-keeping law with hysteresis for several moving and turning intruders.
 
     Parameters
     ----------
