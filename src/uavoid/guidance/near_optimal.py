@@ -938,9 +938,9 @@ class NearOptimal:
             return edges, edge_ok
         assert self._edges is not None
         speed = obs.speed[rows][ee]
-        model = Turn.from_state(
-            r[ee, mm], obs.intruder_velocity[rows][ee, mm], self._acc[rows][ee, mm]
-        )
+        r0 = r[ee, mm]
+        v0 = obs.intruder_velocity[rows][ee, mm]
+        a0 = self._acc[rows][ee, mm]
         to_goal = obs.goal[rows][ee] - obs.position[rows][ee]
         straight = self._man_fast[rows][ee, mm]
         trust_s = min(self.params.manoeuvre_turn_s, self.params.turn_horizon_s)
@@ -954,21 +954,25 @@ class NearOptimal:
         cmax = obs.max_turn_rate[rows][ee]
         p0 = np.zeros((ee.size, 2))
 
-        def gap(heading: FloatArray) -> FloatArray:
-            # flown from where the turn onto it ends, like every candidate is judged
-            t_turn, p1, vel = _turn_onto(p0, psi, speed, cmax, heading[:, None])
+        def gap(heading: FloatArray, sel: NDArray[np.int64]) -> FloatArray:
+            # the edges ``sel`` flown on ``heading`` from where the turn onto it ends, like
+            # every candidate is judged (only the edges still being searched are evaluated)
+            t_turn, p1, vel = _turn_onto(p0[sel], psi[sel], speed[sel], cmax[sel], heading[:, None])
             t1 = t_turn[:, 0]
-            t_c = np.where(straight, np.minimum(t1, trust_s), t1)
+            st = straight[sel]
+            t_c = np.where(st, np.minimum(t1, trust_s), t1)
+            model = Turn.from_state(r0[sel], v0[sel], a0[sel])
             v1 = model.velocity(t_c)
             r1 = model.position(t_c) + v1 * (t1 - t_c)[:, None] - p1[:, 0]
             d_t, _ = _least_turn_then_straight(
-                r1, v1, model.accel, vel[:, 0], span, trust, straight
+                r1, v1, model.accel, vel[:, 0], span[sel], trust[sel], st
             )
-            return np.asarray(d_t - need)
+            return np.asarray(d_t - need[sel])
 
+        every = np.arange(ee.size)
         warm = self._edges[rows][ee, mm, kk]
         start = np.where(np.isfinite(warm), warm, edges[ee, mm, kk])
-        f_start = gap(start)
+        f_start = gap(start, every)
         clear_start = f_start >= 0.0
         # bracket [blocked, clear], searched away from the start with doubling steps
         blocked = np.where(clear_start, np.nan, start)
@@ -977,42 +981,43 @@ class NearOptimal:
         f_clear = np.where(clear_start, f_start, np.nan)
         step = np.full(ee.size, 0.004)
         for _ in range(9):  # steps up to ~2 rad away
-            open_ = ~np.isfinite(blocked) | ~np.isfinite(clear)
-            if not open_.any():
+            sel = np.flatnonzero(~np.isfinite(blocked) | ~np.isfinite(clear))
+            if sel.size == 0:
                 break
-            probe = start + np.where(clear_start, -out_dir, out_dir) * step
-            f = gap(probe)
-            to_blocked = open_ & (f < 0.0)
-            to_clear = open_ & (f >= 0.0)
-            blocked = np.where(to_blocked, probe, blocked)
-            f_blocked = np.where(to_blocked, f, f_blocked)
-            clear = np.where(to_clear, probe, clear)
-            f_clear = np.where(to_clear, f, f_clear)
-            step = step * 2.0
+            probe = start[sel] + np.where(clear_start[sel], -out_dir[sel], out_dir[sel]) * step[sel]
+            f = gap(probe, sel)
+            to_blocked = f < 0.0
+            blocked[sel] = np.where(to_blocked, probe, blocked[sel])
+            f_blocked[sel] = np.where(to_blocked, f, f_blocked[sel])
+            clear[sel] = np.where(to_blocked, clear[sel], probe)
+            f_clear[sel] = np.where(to_blocked, f_clear[sel], f)
+            step[sel] *= 2.0
         ok = np.isfinite(blocked) & np.isfinite(clear)
-        # Illinois regula falsi inside the bracket (superlinear, never leaves it)
+        # Illinois regula falsi inside the bracket (superlinear, never leaves it), each
+        # edge until its clear end is within _EDGE_TOL_M of the riding radius
         lo = np.where(ok, blocked, 0.0)
         f_lo = np.where(ok, f_blocked, -1.0)
         hi = np.where(ok, clear, 0.0)
         f_hi = np.where(ok, f_clear, 1.0)
         side_kept = np.zeros(ee.size, dtype=np.int8)
         for _ in range(self.params.turning_iterations):
-            den = f_hi - f_lo
-            mid = np.where(den > 0.0, hi - f_hi * (hi - lo) / np.where(den > 0, den, 1.0), hi)
-            fm = gap(mid)
+            sel = np.flatnonzero(ok & (f_hi > _EDGE_TOL_M))
+            if sel.size == 0:
+                break
+            den = f_hi[sel] - f_lo[sel]
+            h_s, l_s = hi[sel], lo[sel]
+            mid = np.where(
+                den > 0.0, h_s - f_hi[sel] * (h_s - l_s) / np.where(den > 0, den, 1.0), h_s
+            )
+            fm = gap(mid, sel)
             up = fm >= 0.0
+            kept = side_kept[sel]
             # halve the stale end's value when the same end is kept twice (Illinois)
-            f_lo = np.where(up & (side_kept == 1), 0.5 * f_lo, f_lo)
-            f_hi = np.where(~up & (side_kept == -1), 0.5 * f_hi, f_hi)
-            hi = np.where(up, mid, hi)
-            f_hi = np.where(up, fm, f_hi)
-            lo = np.where(up, lo, mid)
-            f_lo = np.where(up, f_lo, fm)
-            side_kept = np.where(up, 1, -1).astype(np.int8)
-            if (~ok | (f_hi <= _EDGE_TOL_M)).all():
-                break  # every clear end is within _EDGE_TOL_M of the riding radius
-        # started clear with nothing blocked nearby: the start is a clear heading, but no
-        # edge to warm-start from next time (so it is searched afresh, not kept stale)
+            f_lo[sel] = np.where(up, np.where(kept == 1, 0.5 * f_lo[sel], f_lo[sel]), fm)
+            f_hi[sel] = np.where(up, fm, np.where(kept == -1, 0.5 * f_hi[sel], f_hi[sel]))
+            hi[sel] = np.where(up, mid, h_s)
+            lo[sel] = np.where(up, l_s, mid)
+            side_kept[sel] = np.where(up, 1, -1).astype(np.int8)
         keep_start = ~ok & clear_start
         good = np.where(ok, hi, start)
         edges = edges.copy()
