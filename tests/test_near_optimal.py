@@ -174,8 +174,10 @@ def test_paper_scenarios(sid: str, paper_runs: dict[str, object]) -> None:
 # random encounters (seed 1) where earlier versions lost separation, wandered or chattered:
 # an overtaking intruder met in an unchecked turn (0193), a large turn judged as if already
 # on the new heading (0199), an edge judged on its first instant alone (0027), a turn's
-# closest approach between samples (0103), a static detour costed as a cut (0119, 0056)
-REGRESSIONS = (27, 56, 103, 119, 193, 199)
+# closest approach between samples (0103), a static detour costed as a cut (0119, 0056),
+# a passed intruder's edge costed as direct to the goal through another one (0128: +-C
+# every step for 50 s)
+REGRESSIONS = (27, 56, 103, 119, 128, 193, 199)
 
 
 @pytest.fixture(scope="module")

@@ -753,51 +753,72 @@ class NearOptimal:
         feasible[:, 0] = False  # the caller found the goal bearing blocked
         # then the leg to the goal from where the edge is left, against every intruder
         # but the edge's own (whose rounding the time estimate already counts): a
-        # heading that leads into a second intruder's path is taken only if none is clear
-        r2, v2 = self._predict(r, v, acc, man, t_turn + horizon)
-        p_leave = p1 + vel_c * horizon[..., None]
-        r2 = r2 - (p_leave - p[:, None, :])[:, :, None, :]
-        leg = goal[:, None, :] - p_leave
-        leg_len = np.sqrt(np.sum(leg * leg, axis=-1))
-        vel_leg = speed[:, None, None] * leg / np.maximum(leg_len, 1e-9)[..., None]
-        d_leg, _ = self._least_distance(
-            r2, v2, acc, mask, vel_leg, np.minimum(leg_len / speed[:, None], prm.horizon_s), man
-        )
-        # (a static intruder's own rounding is in the time estimate: its leg is from the
-        # tangent point; a moving one's edge is left only where the leg clears it)
-        own_static = (owner[:, :, None] == np.arange(m)[None, None, :]) & ~moving[..., None]
-        # a leg that cuts into an intruder costs more the deeper it cuts (up to twice the
-        # estimate through its centre): graded, so the choice does not flip on a graze
-        enough = prm.leg_ratio * obs.safety_radius[rows]
-        depth_j = np.clip(1.0 - d_leg / enough[:, None, None], 0.0, 1.0)
-        depth_j = np.where(mask[:, None, :] & ~own_static, depth_j, 0.0)
-        depth = depth_j.max(axis=2)
-        # except a leg whose only deep trouble is one other static intruder: it goes round
-        # that one, and the shorter tangent + arc + tangent from where the edge is left to
-        # the goal is added to the estimate instead (exact for that intruder, zero at a
-        # graze, so the choice does not flip); that cut is then not "deep" below. (Two or
-        # more cut statics keep the penalty: their roundings interact, and adding each
-        # one's separately underestimates a weave the turn rate may not allow.)
-        still = mask & (np.sum(v * v, axis=-1) <= _MIN_SPEED**2)  # (n, M)
-        cut_static = still[:, None, :] & ~own_static & (d_leg < ride[:, None, :])
-        depth_mov = np.where(still[:, None, :], 0.0, depth_j).max(axis=2)
-        cut_static &= ((cut_static.sum(axis=2) == 1) & (depth_mov <= 0.5))[..., None]
-        # only among static and straight intruders: beside a turning one (whose prediction
-        # is poor) committing to the exact rounding was seen to let it close in
-        cut_static &= ~(acc != 0.0).any(axis=1)[:, None, None]
-        if cut_static.any():
-            round_j = maneuver_paths(
-                p_leave[:, :, None, :],
-                goal[:, None, None, :],
-                q[:, None, :, :],
-                ride[:, None, :],
+        # heading that leads into a second intruder's path is taken only if none is clear.
+        # An edge of a straight intruder that is left before the horizon (at t_star, where
+        # the leg clears that intruder: exactly, for a straight one) is two plans, each
+        # estimated as it is judged: leave it at t_star, the leg from there checked against
+        # the others; or fly it over the whole horizon, the leg from there checked against
+        # all. The faster is its estimate: an edge whose intruder is already passed is not
+        # "direct to the goal" (t_star) when that leg cuts another intruder, yet is judged
+        # only on the leg from min_horizon_s on.
+        is_own = owner[:, :, None] == np.arange(m)[None, None, :]  # (n, K, M)
+        early = moving & is_edge[None, :] & (acc[idx[:, None], owner] == 0.0) & (t_star < horizon)
+        p_h = p1 + vel_c * horizon[..., None]
+        late = t_turn + horizon + np.sqrt(np.sum((g1 - p_h) ** 2, axis=-1)) / speed[:, None]
+        plans = [(np.where(early, t_star, horizon), est, early)]
+        if early.any():
+            plans.append((horizon, np.where(early, late, est), np.zeros_like(early)))
+        scored = []
+        for t_lv, est_p, own_out in plans:
+            r2, v2 = self._predict(r, v, acc, man, t_turn + t_lv)
+            p_leave = p1 + vel_c * t_lv[..., None]
+            r2 = r2 - (p_leave - p[:, None, :])[:, :, None, :]
+            leg = goal[:, None, :] - p_leave
+            leg_len = np.sqrt(np.sum(leg * leg, axis=-1))
+            vel_leg = speed[:, None, None] * leg / np.maximum(leg_len, 1e-9)[..., None]
+            d_leg, _ = self._least_distance(
+                r2, v2, acc, mask, vel_leg, np.minimum(leg_len / speed[:, None], prm.horizon_s), man
             )
-            extra = np.minimum(round_j.left_length, round_j.right_length) - leg_len[..., None]
-            extra = np.where(cut_static, np.maximum(extra, 0.0), 0.0).sum(axis=2)
-            rounded = cut_static.any(axis=2)
-            est = np.where(rounded, est + extra / speed[:, None], est)
-            depth = np.where(rounded, depth_mov, depth)
-        est = est * (1.0 + depth)
+            # (a static intruder's own rounding is in the time estimate: its leg is from the
+            # tangent point; a moving one's edge is left only where the leg clears it)
+            own_static = is_own & (~moving | own_out)[..., None]
+            # a leg that cuts into an intruder costs more the deeper it cuts (up to twice the
+            # estimate through its centre): graded, so the choice does not flip on a graze
+            enough = prm.leg_ratio * obs.safety_radius[rows]
+            depth_j = np.clip(1.0 - d_leg / enough[:, None, None], 0.0, 1.0)
+            depth_j = np.where(mask[:, None, :] & ~own_static, depth_j, 0.0)
+            depth = depth_j.max(axis=2)
+            # except a leg whose only deep trouble is one other static intruder: it goes round
+            # that one, and the shorter tangent + arc + tangent from where the edge is left to
+            # the goal is added to the estimate instead (exact for that intruder, zero at a
+            # graze, so the choice does not flip); that cut is then not "deep" below. (Two or
+            # more cut statics keep the penalty: their roundings interact, and adding each
+            # one's separately underestimates a weave the turn rate may not allow.)
+            still = mask & (np.sum(v * v, axis=-1) <= _MIN_SPEED**2)  # (n, M)
+            cut_static = still[:, None, :] & ~own_static & (d_leg < ride[:, None, :])
+            depth_mov = np.where(still[:, None, :], 0.0, depth_j).max(axis=2)
+            cut_static &= ((cut_static.sum(axis=2) == 1) & (depth_mov <= 0.5))[..., None]
+            # only among static and straight intruders: beside a turning one (whose prediction
+            # is poor) committing to the exact rounding was seen to let it close in
+            cut_static &= ~(acc != 0.0).any(axis=1)[:, None, None]
+            if cut_static.any():
+                round_j = maneuver_paths(
+                    p_leave[:, :, None, :],
+                    goal[:, None, None, :],
+                    q[:, None, :, :],
+                    ride[:, None, :],
+                )
+                extra = np.minimum(round_j.left_length, round_j.right_length) - leg_len[..., None]
+                extra = np.where(cut_static, np.maximum(extra, 0.0), 0.0).sum(axis=2)
+                rounded = cut_static.any(axis=2)
+                est_p = np.where(rounded, est_p + extra / speed[:, None], est_p)
+                depth = np.where(rounded, depth_mov, depth)
+            scored.append((est_p * (1.0 + depth), depth))
+        est, depth = scored[0]
+        if len(scored) > 1:
+            use_late = scored[1][0] < est
+            est = np.where(use_late, scored[1][0], est)
+            depth = np.where(use_late, scored[1][1], depth)
         # and a leg that runs deep into another intruder (below half of leg_ratio Rp) is
         # taken only when every feasible candidate's does (far from a graze: no flip-flop)
         deep = depth > 0.5
