@@ -688,18 +688,59 @@ class NearOptimal:
         t_turn, p1, vel_c = _turn_onto(p, psi, speed, cmax, cand)
         q1 = q_own + v_own * t_turn[..., None]
         _, t_star = hmd_straight(q1 - p1, v_own - vel_c, np.full((n, k), np.inf))
+        # a turning intruder's edge: its closest approach along the candidate on its own
+        # (constant-turn) prediction, not on a straight extrapolation
+        acc_own = acc[idx[:, None], owner]  # (n, K)
+        steady = ~self._manoeuvring[rows][idx[:, None], owner]
+        e_t, k_t = np.nonzero(is_edge[None, :] & (acc_own != 0.0) & steady)
+        if e_t.size:
+            man_t = self._man_fast[rows][e_t, owner[e_t, k_t]][:, None]
+            r_t0 = (q_own - p[:, None, :])[e_t, k_t][:, None, :]
+            v_t0 = v_own[e_t, k_t][:, None, :]
+            a_t0 = acc_own[e_t, k_t][:, None]
+            rq, vq = self._predict(r_t0, v_t0, a_t0, man_t, t_turn[e_t, k_t][:, None])
+            q1[e_t, k_t] = rq[:, 0, 0] + p[e_t]
+            fast = man_t[:, 0]
+            trust = np.where(
+                fast, min(prm.manoeuvre_turn_s, prm.turn_horizon_s), prm.turn_horizon_s
+            )
+            _, t_turning = _least_turn_then_straight(
+                q1[e_t, k_t] - p1[e_t, k_t],
+                vq[:, 0, 0],
+                a_t0[:, 0],
+                vel_c[e_t, k_t],
+                np.full(e_t.size, prm.turn_horizon_s),
+                trust,
+                fast,
+            )
+            # only a closest approach inside the span searched: one at its end is no
+            # approach at all (the search stopped), and the straight one stands
+            inner = t_turning < prm.turn_horizon_s * (1.0 - 1e-9)
+            t_star[e_t, k_t] = np.where(inner, t_turning, t_star[e_t, k_t])
         g1 = goal[:, None, :]
         moving = np.sum(v_own * v_own, axis=-1) > _MIN_SPEED**2
         # a moving intruder's edge is flown until the direct leg to the goal clears that
         # intruder (not merely until it is passed: the goal may lie behind it), found on a
         # grid of times from its closest approach on
+        t_close = t_star.copy()
         taus = t_star[..., None] + _LEAVE_GRID  # (n, K, G)
         p_t = p1[..., None, :] + vel_c[..., None, :] * taus[..., None]
         q_t = q1[..., None, :] + v_own[..., None, :] * taus[..., None]
+        vq_t = np.broadcast_to(v_own[..., None, :], q_t.shape)
+        if e_t.size:
+            # (a turning one where its prediction puts it, flying on along its velocity then;
+            # its turn trusted over turn_horizon_s, as everywhere, and straight after it)
+            tau_g = t_turn[e_t, k_t][:, None] + taus[e_t, k_t]  # (N, G)
+            tau_c = np.minimum(tau_g, prm.turn_horizon_s)
+            rg, vg = self._predict(r_t0, v_t0, a_t0, man_t, tau_c)
+            rg = rg + vg * (tau_g - tau_c)[:, :, None, None]
+            q_t[e_t, k_t] = rg[:, :, 0] + p[e_t][:, None, :]
+            vq_t = vq_t.copy()
+            vq_t[e_t, k_t] = vg[:, :, 0]
         leg_t = g1[..., None, :] - p_t
         len_t = np.sqrt(np.sum(leg_t * leg_t, axis=-1))
         vleg_t = speed[:, None, None, None] * leg_t / np.maximum(len_t, 1e-9)[..., None]
-        d_t, _ = hmd_straight(q_t - p_t, v_own[..., None, :] - vleg_t, len_t / speed[:, None, None])
+        d_t, _ = hmd_straight(q_t - p_t, vq_t - vleg_t, len_t / speed[:, None, None])
         ok_t = d_t >= ride_own[..., None]
         first = np.argmax(ok_t, axis=-1)[..., None]
         before = np.maximum(first - 1, 0)
@@ -728,7 +769,12 @@ class NearOptimal:
         # already passed is not judged on its first instant alone
         to_goal_s = np.sqrt(np.sum((g1 - p1) ** 2, axis=-1)) / speed[:, None]
         floor_s = np.minimum(prm.min_horizon_s, to_goal_s)
-        horizon = np.where(is_edge, np.minimum(np.maximum(t_star, floor_s), prm.horizon_s), 0.0)
+        # (a steady turning intruder's edge: up to its closest approach only; where it is
+        # left for the goal is judged by the leg from there, below)
+        t_fly = t_star.copy()
+        if e_t.size:
+            t_fly[e_t, k_t] = t_close[e_t, k_t]
+        horizon = np.where(is_edge, np.minimum(np.maximum(t_fly, floor_s), prm.horizon_s), 0.0)
         # the held heading is flown on as it is, not to a tangent point: judged over at
         # least the recovery span (it may already be past its intruder's closest approach)
         horizon[:, k_hold] = np.minimum(
