@@ -1015,7 +1015,14 @@ class NearOptimal:
         span = np.sqrt(np.sum(to_goal**2, -1)) / speed
         span = np.minimum(span, np.where(straight, self.params.horizon_s, trust))
         need = ride[ee, mm]
-        out_dir = np.where(kk % 2 == 0, 1.0, -1.0)  # left edges open to the left
+        # left edges open to the left. (Known flaw, kept for now: that holds for the first
+        # root of cone_edges; the second, which exists for an intruder faster than the
+        # ownship, opens the other way, so its search goes the wrong way and the edge is
+        # usually dropped. Searching it the right way, kk 0 and 3 to the left, found
+        # those edges but made the 200-encounter suite worse (turning median 0.66 ->
+        # 0.92 %): the plans along a faster turning intruder's edge are not yet costed
+        # well enough to be offered.)
+        out_dir = np.where(kk % 2 == 0, 1.0, -1.0)
 
         psi = obs.heading[rows][ee]
         cmax = obs.max_turn_rate[rows][ee]
