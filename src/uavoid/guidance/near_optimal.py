@@ -179,9 +179,10 @@ class NearOptimalParams:
         the safety check (each step re-checks the heading flown).
     replan_s : float
         A full plan (every candidate, both sides) at least this often, s (1); in
-        between, the committed edge of a straight or static intruder is only
-        re-derived and checked, and a full plan is made at once if it is no
-        longer clear. 0 plans fully every step.
+        between, the committed edge of a straight, static or steadily turning
+        intruder is only re-derived (a turning one's refined from where it was last
+        found) and checked, and a full plan is made at once if it is no longer
+        clear. 0 plans fully every step.
     deadband : float
         Commands smaller than this fraction of ``C`` are sent as 0, so numerical
         noise on a straight tangent is not a turn (1e-4).
@@ -334,8 +335,9 @@ class NearOptimal:
         if self._edges is None or self._edges.shape[:2] != (e, obs.n_intruders):
             self._edges = np.full((e, obs.n_intruders, 4), np.nan)
         self._edges[clear] = np.nan
-        # between full plans (every replan_s), a committed edge of a straight or static
-        # intruder is only tracked, and re-planned at once if it stops being clear
+        # between full plans (every replan_s), a committed edge of a straight, static or
+        # steadily turning intruder is only tracked, and re-planned at once if it stops
+        # being clear
         if todo.size and prm.replan_s > 0.0:
             fresh = self._track(obs, todo, r[todo], floor[todo], ride[todo], chi_g[todo])
             ok_t, tgt_t, nxt_t = fresh
@@ -553,18 +555,27 @@ class NearOptimal:
     ) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
         """Re-derive the committed edge for ``rows`` without a full plan.
 
-        Only for an edge of a straight or static intruder, within ``replan_s`` of
-        the last full plan; the edge must still exist and be clear of every
-        intruder until its own is passed. Returns which rows were tracked, their
+        Only for an edge of a straight, static or steadily turning (not
+        manoeuvring) intruder, within ``replan_s`` of the last full plan; a turning
+        one's edge is refined again from where it was last found. The edge must
+        still exist and be clear of every intruder until its own is passed (a
+        turning one's over at least ``min_horizon_s``). Returns which rows were tracked, their
         target heading and its change over the next step.
         """
         n = rows.size
         k = self._plan_k[rows]
         young = (k > 0) & (self._plan_age[rows] < self.params.replan_s)
         j = np.maximum(k - 1, 0) // 4
+        which = np.maximum(k - 1, 0) % 4
         idx = np.arange(n)
         acc = self._acc[rows]
-        young &= acc[idx, j] == 0.0
+        turns = acc[idx, j] != 0.0
+        assert self._edges is not None
+        warm = self._edges[rows, j, which]
+        # a turning intruder's edge is refined again from where it was last found (not a
+        # manoeuvring one's: its edge moves with every new sensed acceleration, and which
+        # candidate is best with it)
+        young &= ~turns | (np.isfinite(warm) & ~self._manoeuvring[rows, j])
         if not young.any():
             return young, np.zeros(n), np.zeros(n)
         v = obs.intruder_velocity[rows]
@@ -573,23 +584,36 @@ class NearOptimal:
         v_j = v[idx, j]
         ride_j = ride[idx, j]
         e, ok = cone_edges(r_j, v_j, speed, ride_j)  # (n, 4)
-        which = np.maximum(k - 1, 0) % 4
         target = e[idx, which]
-        young &= ok[idx, which]
+        young &= ok[idx, which] | turns
+        sel = np.flatnonzero(young & turns)
+        if sel.size:
+            good, found, _ = self._refine_edges(
+                obs, rows, r, ride, sel, j[sel], which[sel], warm[sel]
+            )
+            target[sel] = good
+            young[sel] &= found
+            self._edges[rows[sel], j[sel], which[sel]] = np.where(found, good, np.nan)
         # only an edge already (nearly) reached: during a turn onto it the edge is the one
         # seen from where the turn ends, which only a full plan works out
         young &= np.abs(_wrap(target - obs.heading[rows])) <= 2.0 * obs.max_turn_rate[rows] * obs.dt
         vel = speed[:, None] * np.stack([np.cos(target), np.sin(target)], axis=-1)
         _, t_star = hmd_straight(r_j, v_j - vel, np.full(n, np.inf))
+        # (a turning intruder's edge, like every candidate, over at least min_horizon_s)
+        to_goal_s = np.sqrt(np.sum((obs.goal[rows] - obs.position[rows]) ** 2, -1)) / speed
+        t_star = np.where(
+            turns, np.maximum(t_star, np.minimum(self.params.min_horizon_s, to_goal_s)), t_star
+        )
         horizon = np.minimum(t_star, self.params.horizon_s)[:, None]
         mask = obs.intruder_mask[rows]
         man = self._man_fast[rows]
         dmin, _ = self._least_distance(r, v, acc, mask, vel[:, None, :], horizon, man)
         young &= ((dmin[:, 0, :] >= floor) | ~mask).all(axis=1)
-        # the edge's rate of turn: where it will be seen from after one step
+        # the edge's rate of turn: where it will be seen from after one step (a turning
+        # intruder's edge: none, like in the full plan)
         ahead = r_j + (v_j - vel) * obs.dt
         e2, _ = cone_edges(ahead, v_j, speed, ride_j)
-        return young, target, _wrap(e2[idx, which] - target)
+        return young, target, np.where(turns, 0.0, _wrap(e2[idx, which] - target))
 
     def _manoeuvre(
         self,
@@ -995,15 +1019,47 @@ class NearOptimal:
     ) -> tuple[FloatArray, NDArray[np.bool_]]:
         """Move a turning intruder's cone edges to where the exact least distance is ``ride``.
 
-        From the last step's edge (or the straight-line edge), step outwards or
-        inwards with doubling steps until the least distance brackets ``ride``,
-        then bisect; the edge is the outer (clear) end of the bracket. An edge
-        that cannot be bracketed within a quarter turn is dropped.
+        Each edge is searched from the last step's (or the straight-line edge) by
+        :meth:`_refine_edges`; one that cannot be bracketed within a quarter turn is
+        dropped.
         """
         ee, mm, kk = np.nonzero(turning[:, :, None] & edge_ok)
         if ee.size == 0:
             return edges, edge_ok
         assert self._edges is not None
+        warm = self._edges[rows][ee, mm, kk]
+        start = np.where(np.isfinite(warm), warm, edges[ee, mm, kk])
+        good, ok, clear_start = self._refine_edges(obs, rows, r, ride, ee, mm, kk, start)
+        # started clear with nothing blocked nearby: the start is a clear heading, but no
+        # edge to warm-start from next time (so it is searched afresh, not kept stale)
+        keep_start = ~ok & clear_start
+        edges = edges.copy()
+        edge_ok = edge_ok.copy()
+        edges[ee, mm, kk] = good
+        edge_ok[ee, mm, kk] = ok | keep_start
+        self._edges[rows[ee], mm, kk] = np.where(ok, good, np.nan)
+        return edges, edge_ok
+
+    def _refine_edges(
+        self,
+        obs: Observation,
+        rows: NDArray[np.int64],
+        r: FloatArray,
+        ride: FloatArray,
+        ee: NDArray[np.int64],
+        mm: NDArray[np.int64],
+        kk: NDArray[np.int64],
+        start: FloatArray,
+    ) -> tuple[FloatArray, NDArray[np.bool_], NDArray[np.bool_]]:
+        """Edge ``kk`` of turning intruder ``mm`` of ``rows[ee]``, searched from ``start``.
+
+        Steps outwards or inwards from ``start`` with doubling steps until the least
+        distance (the heading flown from where the turn onto it ends, against the
+        intruder's constant-turn prediction) brackets ``ride``, then Illinois regula
+        falsi; the edge is the outer (clear) end of the bracket. Returns the edge
+        (``start`` where not bracketed), whether it was bracketed, and whether
+        ``start`` itself was clear.
+        """
         speed = obs.speed[rows][ee]
         r0 = r[ee, mm]
         v0 = obs.intruder_velocity[rows][ee, mm]
@@ -1044,8 +1100,6 @@ class NearOptimal:
             return np.asarray(d_t - need[sel])
 
         every = np.arange(ee.size)
-        warm = self._edges[rows][ee, mm, kk]
-        start = np.where(np.isfinite(warm), warm, edges[ee, mm, kk])
         f_start = gap(start, every)
         clear_start = f_start >= 0.0
         # bracket [blocked, clear], searched away from the start with doubling steps
@@ -1092,11 +1146,4 @@ class NearOptimal:
             hi[sel] = np.where(up, mid, h_s)
             lo[sel] = np.where(up, l_s, mid)
             side_kept[sel] = np.where(up, 1, -1).astype(np.int8)
-        keep_start = ~ok & clear_start
-        good = np.where(ok, hi, start)
-        edges = edges.copy()
-        edge_ok = edge_ok.copy()
-        edges[ee, mm, kk] = good
-        edge_ok[ee, mm, kk] = ok | keep_start
-        self._edges[rows[ee], mm, kk] = np.where(ok, good, np.nan)
-        return edges, edge_ok
+        return np.where(ok, hi, start), ok, clear_start
