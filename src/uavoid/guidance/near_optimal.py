@@ -199,6 +199,12 @@ class NearOptimalParams:
         margin and is no slower (1.01): that edge turns with its intruder, so taking it
         afresh every step keeps formation with the intruder (past the goal, never
         breaking away) instead of flying the straight plan its estimate is for.
+    deep_margin : float
+        A candidate whose leg to the goal cuts deeper than half of ``leg_ratio`` Rp into
+        another intruder is dropped while some feasible one's does not; the committed
+        plan (and its held heading) only when it cuts this much deeper still (0.02, as a
+        fraction of ``leg_ratio`` Rp), so a depth that moves with the heading flown does
+        not drop and re-take the plan on alternate steps.
     """
 
     buffer_ratio: float = 5e-4
@@ -219,6 +225,7 @@ class NearOptimalParams:
     turning_iterations: int = 8
     commit_ratio: float = 1.0
     formation_ratio: float = 1.01
+    deep_margin: float = 0.02
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -890,8 +897,11 @@ class NearOptimal:
             est = np.where(use_late, scored[1][0], est)
             depth = np.where(use_late, scored[1][1], depth)
         # and a leg that runs deep into another intruder (below half of leg_ratio Rp) is
-        # taken only when every feasible candidate's does (far from a graze: no flip-flop)
-        deep = depth > 0.5
+        # taken only when every feasible candidate's does (far from a graze: no flip-flop);
+        # the committed plan's only once deep_margin deeper still, for its depth moves with
+        # the heading flown, and a plan that sits on the threshold would be dropped and
+        # re-taken on alternate steps
+        deep = depth > np.where(mine, 0.5 + prm.deep_margin, 0.5)
         strict = feasible & ~deep
         feasible = np.where(strict.any(axis=1)[:, None], strict, feasible)
 
