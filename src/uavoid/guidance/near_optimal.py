@@ -565,9 +565,10 @@ class NearOptimal:
         Only for an edge of a straight, static or steadily turning (not
         manoeuvring) intruder, within ``replan_s`` of the last full plan; a turning
         one's edge is refined again from where it was last found. The edge must
-        still exist and be clear of every intruder until its own is passed (a
-        turning one's over at least ``min_horizon_s``). Returns which rows were tracked, their
-        target heading and its change over the next step.
+        still exist and be clear of every intruder until its own is passed on a
+        straight extrapolation (a turning one's over at least ``min_horizon_s``).
+        Returns which rows were tracked, their target heading and its change over
+        the next step.
         """
         n = rows.size
         k = self._plan_k[rows]
