@@ -176,8 +176,9 @@ def test_paper_scenarios(sid: str, paper_runs: dict[str, object]) -> None:
 # on the new heading (0199), an edge judged on its first instant alone (0027), a turn's
 # closest approach between samples (0103), a static detour costed as a cut (0119, 0056),
 # a passed intruder's edge costed as direct to the goal through another one (0128: +-C
-# every step for 50 s)
-REGRESSIONS = (27, 56, 103, 119, 128, 193, 199)
+# every step for 50 s), a turning intruder's edge costed on a straight extrapolation (0173:
+# 36 % over the optimum, 17 sign changes)
+REGRESSIONS = (27, 56, 103, 119, 128, 173, 193, 199)
 
 
 @pytest.fixture(scope="module")
