@@ -726,25 +726,22 @@ class NearOptimal:
         steady = ~self._manoeuvring[rows][idx[:, None], owner]
         e_t, k_t = np.nonzero(is_edge[None, :] & (acc_own != 0.0) & steady)
         if e_t.size:
-            man_t = self._man_fast[rows][e_t, owner[e_t, k_t]][:, None]
+            # (steady, so not manoeuvring: its turn is trusted over turn_horizon_s, never
+            # the short trust of manoeuvre_turn_s)
+            man_t = np.zeros((e_t.size, 1), dtype=bool)
             r_t0 = (q_own - p[:, None, :])[e_t, k_t][:, None, :]
             v_t0 = v_own[e_t, k_t][:, None, :]
             a_t0 = acc_own[e_t, k_t][:, None]
             rq, vq = self._predict(r_t0, v_t0, a_t0, man_t, t_turn[e_t, k_t][:, None])
             q1[e_t, k_t] = rq[:, 0, 0] + p[e_t]
-            fast = man_t[:, 0]
-            trust = np.where(
-                fast, min(prm.manoeuvre_turn_s, prm.turn_horizon_s), prm.turn_horizon_s
-            )
-            _, t_turning = _least_turn_then_straight(
+            _, t_ca = least_distance_turn(
                 q1[e_t, k_t] - p1[e_t, k_t],
                 vq[:, 0, 0],
                 a_t0[:, 0],
                 vel_c[e_t, k_t],
                 np.full(e_t.size, prm.turn_horizon_s),
-                trust,
-                fast,
             )
+            t_turning = np.asarray(t_ca, dtype=float)
             # only a closest approach inside the span searched: one at its end is no
             # approach at all (the search stopped), and the straight one stands
             inner = t_turning < prm.turn_horizon_s * (1.0 - 1e-9)
