@@ -178,6 +178,21 @@ def test_unknown_builtin_or_missing_file() -> None:
         builtin_path("nope")
 
 
+def test_random_suite_encounters_load_by_the_name_compare_prints(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from uavoid.suite import random_suite
+
+    wanted = random_suite(8, seed=3)[7]
+    got = load_scenario("random-s3-0007")
+    assert got.name == wanted.name == "random-s3-0007"
+    assert got.content_hash() == wanted.content_hash()
+    # a file of that name is read instead
+    monkeypatch.chdir(tmp_path)
+    Path("random-s3-0007").write_text(BASE)
+    assert load_scenario("random-s3-0007").name == "paper-turning"
+
+
 def test_goal_inside_a_static_obstacle_is_an_error(tmp_path: Path) -> None:
     text = builtin_path("paper-static-single").read_text()
     text = text.replace('["500 ft", "30380 ft"]', '["500 ft", "58000 ft"]')

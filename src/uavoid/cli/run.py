@@ -35,7 +35,11 @@ def register(subparsers: Any) -> None:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("scenario", metavar="SCENARIO_OR_ID", help="a built-in id or a .toml file")
+    p.add_argument(
+        "scenario",
+        metavar="SCENARIO_OR_ID",
+        help="a built-in id, a random-suite encounter (random-s1-0054) or a .toml file",
+    )
     p.add_argument("--law", default=DEFAULT_LAW, help=f"guidance law (default {DEFAULT_LAW})")
     p.add_argument("--dt", help='step, with a unit ("0.05 s"); default: the scenario\'s')
     p.add_argument("--plot", metavar="FILE", help="write a figure (PNG, SVG, PDF by suffix)")

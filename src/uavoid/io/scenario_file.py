@@ -180,7 +180,10 @@ def load_scenario(path_or_id: str | os.PathLike[str]) -> Scenario:
     Parameters
     ----------
     path_or_id : str or path
-        A built-in id (:func:`builtin_ids`, optionally with ``-v1``) or the
+        A built-in id (:func:`builtin_ids`, optionally with ``-v1``), an
+        encounter of the random suite by the name ``uavoid compare`` prints
+        (``random-s<seed>-<index>``, as :func:`uavoid.suite.random_suite` with its
+        default parameters makes it; a file of that name is read instead), or the
         path of a scenario file. A string that is a built-in id is the
         built-in, even if a file of that name exists.
 
@@ -202,13 +205,21 @@ def load_scenario(path_or_id: str | os.PathLike[str]) -> Scenario:
     """
     if isinstance(path_or_id, str) and _builtin_id(path_or_id) is not None:
         path = builtin_path(path_or_id)
+    elif isinstance(path_or_id, str) and (suite_id := _SUITE_ID.fullmatch(path_or_id)):
+        if not Path(path_or_id).exists():
+            from uavoid.suite import random_suite  # (it builds on this module)
+
+            seed, index = int(suite_id[1]), int(suite_id[2])
+            return random_suite(index + 1, seed=seed)[index]
+        path = Path(path_or_id)
     else:
         path = Path(path_or_id)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ScenarioError(
-            f"no such file and not a built-in scenario (built-ins: {', '.join(builtin_ids())})",
+            f"no such file and not a built-in scenario (built-ins: {', '.join(builtin_ids())}; "
+            "or a random-suite encounter, random-s<seed>-<index>)",
             field="scenario",
             value=str(path_or_id),
         ) from None
@@ -366,6 +377,7 @@ def _intruder(k: int, table: Any, *, base_dir: Path | None, hashes: dict[str, st
 
 # --------------------------------------------------------------------------- error location
 
+_SUITE_ID = re.compile(r"random-s(\d+)-(\d+)")
 _PATH_TOKEN = re.compile(r"([^.\[\]]+)(?:\[(\d+)\])?")
 
 
