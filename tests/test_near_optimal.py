@@ -151,7 +151,7 @@ PINNED = {
     "paper-head-on": 183.86,
     "paper-crossing": 185.87,
     "paper-turning": 186.27,
-    "paper-cosine": 190.06,
+    "paper-cosine": 186.09,  # 190.06 before the weave fit
 }
 
 

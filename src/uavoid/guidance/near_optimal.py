@@ -30,7 +30,7 @@ the faster tangent. What changes (see ``docs/near-optimal.md``):
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,6 +40,7 @@ from uavoid.errors import InputError
 from uavoid.guidance.base import Command, Observation, register_law, saturate
 from uavoid.guidance.cone import cone_edges, hmd_straight
 from uavoid.guidance.tangents import maneuver_paths
+from uavoid.guidance.weave import fit_weave, least_distance_weave, weave_state
 from uavoid.motion.base import Turn
 
 __all__ = ["NearOptimal", "NearOptimalParams"]
@@ -53,6 +54,25 @@ _ARC_SAMPLES = 12  # intervals of a turn checked against the intruders
 _EDGE_TOL_M = 0.05  # a turning intruder's refined edge clears the riding radius by at most this
 # s after a moving intruder's closest approach at which leaving its edge for the goal is tried
 _LEAVE_GRID = np.array([0.0, 1, 2, 4, 7, 10, 15, 20, 30, 45, 60, 90, 120, 180, 240, 360])
+
+
+class _Wave(NamedTuple):
+    """Fitted weaves ``a(tau) = amp cos(omega tau + phase)`` from now, (E', M) each.
+
+    ``omega`` is 0 where there is none (the intruder's acceleration is taken as
+    constant).
+    """
+
+    omega: FloatArray
+    amp: FloatArray
+    phase: FloatArray
+
+    def take(self, rows: NDArray[np.int64]) -> _Wave:
+        return _Wave(self.omega[rows], self.amp[rows], self.phase[rows])
+
+
+def _no_wave(shape: tuple[int, ...]) -> _Wave:
+    return _Wave(np.zeros(shape), np.zeros(shape), np.zeros(shape))
 
 
 def _wrap(a: FloatArray) -> FloatArray:
@@ -115,6 +135,36 @@ def _least_turn_then_straight(
         tt = trust[more]
         r_t = model.position(tt) - vel[more] * tt[:, None]
         d2, t2 = hmd_straight(r_t, model.velocity(tt) - vel[more], horizon[more] - tt)
+        closer = d2 < d[more]
+        d[more] = np.where(closer, d2, d[more])
+        t[more] = np.where(closer, tt + t2, t[more])
+    return d, t
+
+
+def _least_weave_then_straight(
+    r: FloatArray,
+    v: FloatArray,
+    wave: _Wave,
+    vel: FloatArray,
+    horizon: FloatArray,
+    trust: float,
+) -> tuple[FloatArray, FloatArray]:
+    """Least distance and its time over ``[0, horizon]`` to a weave-then-straight intruder.
+
+    ``r``, ``v``, ``vel`` (N, 2) as for :func:`_least_turn_then_straight`; ``wave``
+    (N,) each, from the time ``r`` holds. The intruder weaves for ``trust`` s and
+    then flies straight on.
+    """
+    d, t = least_distance_weave(
+        r, v, wave.amp, wave.omega, wave.phase, vel, np.minimum(horizon, trust)
+    )
+    more = horizon > trust
+    if more.any():
+        tt = np.full(int(more.sum()), trust)
+        q, vq = weave_state(
+            r[more], v[more], wave.amp[more], wave.omega[more], wave.phase[more], tt
+        )
+        d2, t2 = hmd_straight(q - vel[more] * tt[:, None], vq - vel[more], horizon[more] - tt)
         closer = d2 < d[more]
         d[more] = np.where(closer, d2, d[more])
         t[more] = np.where(closer, tt + t2, t[more])
@@ -199,6 +249,17 @@ class NearOptimalParams:
         margin and is no slower (1.01): that edge turns with its intruder, so taking it
         afresh every step keeps formation with the intruder (past the goal, never
         breaking away) instead of flying the straight plan its estimate is for.
+    weave_lag_s : float
+        A manoeuvring intruder whose last ``3 weave_lag_s`` seconds of sensed
+        accelerations fit a cosine weave (:func:`~uavoid.guidance.weave.fit_weave`,
+        which recognises it from the recurrence over this lag, 1.5 s) is predicted on
+        that weave, over ``turn_horizon_s`` and straight on after it, instead of on a
+        constant turn (and without the short trust of ``manoeuvre_turn_s``). 0 turns
+        the fit off.
+    weave_tol : float
+        The weave is accepted when every sample fits within this fraction of the
+        largest acceleration sensed (1e-3): a noisy or non-sinusoidal manoeuvre keeps
+        the constant-turn prediction.
     deep_margin : float
         A candidate whose leg to the goal cuts deeper than half of ``leg_ratio`` Rp into
         another intruder is dropped while some feasible one's does not; the committed
@@ -226,6 +287,8 @@ class NearOptimalParams:
     commit_ratio: float = 1.0
     formation_ratio: float = 1.01
     deep_margin: float = 0.02
+    weave_lag_s: float = 1.5
+    weave_tol: float = 1e-3
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -271,6 +334,8 @@ class NearOptimal:
         self._man_fast = np.zeros((n_encounters, 0), dtype=bool)  # ... and fast: short trust
         self._plan_k = np.zeros(n_encounters, dtype=np.int64)  # candidate being flown
         self._plan_age = np.full(n_encounters, np.inf)  # s since the last full plan
+        self._history = np.zeros((n_encounters, 0, 0))  # sensed accelerations, oldest first
+        self._wave = _no_wave((n_encounters, 0))  # fitted weaves of manoeuvring intruders
 
     def command(self, obs: Observation) -> Command:
         """Turn-rate command for every encounter (see the module docstring)."""
@@ -296,9 +361,11 @@ class NearOptimal:
         else:
             self._manoeuvring = np.zeros(self._acc.shape, dtype=bool)
         self._acc_seen = self._acc
+        self._fit_weaves(obs.dt)
         # a fast one (see manoeuvre_fast_ratio) is trusted to keep its turn only briefly
+        # (unless its weave is known)
         fast = vt[..., 0] ** 2 + vt[..., 1] ** 2 > (prm.manoeuvre_fast_ratio * speed[:, None]) ** 2
-        self._man_fast = self._manoeuvring & fast
+        self._man_fast = self._manoeuvring & fast & (self._wave.omega == 0.0)
         ride = (obs.safety_radius * (1.0 + prm.buffer_ratio) + prm.buffer_m)[:, None] + np.where(
             self._manoeuvring, prm.manoeuvre_buffer_ratio * obs.safety_radius[:, None], 0.0
         )  # (E, M)
@@ -324,6 +391,7 @@ class NearOptimal:
             vel_g[:, None, :],
             horizon_g[:, None],
             self._man_fast,
+            self._wave,
         )
         clear = np.asarray(((d_g[:, 0, :] >= floor) | ~mask).all(axis=1), dtype=bool)
         # the turn onto the goal bearing counts: where that turn is more than a step's
@@ -387,6 +455,25 @@ class NearOptimal:
 
     # -- pieces ---------------------------------------------------------------------------
 
+    def _fit_weaves(self, dt: float) -> None:
+        """Keep the last accelerations sensed and fit the manoeuvring intruders' weaves."""
+        lag = round(self.params.weave_lag_s / dt) if dt > 0.0 else 0
+        shape = self._acc.shape
+        self._wave = _no_wave(shape)
+        if lag < 1:
+            return
+        length = 3 * lag + 1
+        if self._history.shape != (*shape, length):
+            self._history = np.full((*shape, length), np.nan)
+        self._history = np.concatenate([self._history[..., 1:], self._acc[..., None]], axis=-1)
+        ee, mm = np.nonzero(self._manoeuvring)
+        if ee.size == 0:
+            return
+        omega, amp, phase, _ = fit_weave(self._history[ee, mm], dt, lag, self.params.weave_tol)
+        self._wave.omega[ee, mm] = omega
+        self._wave.amp[ee, mm] = amp
+        self._wave.phase[ee, mm] = phase
+
     def _least_distance(
         self,
         r: FloatArray,
@@ -396,6 +483,8 @@ class NearOptimal:
         vel: FloatArray,
         horizon: FloatArray,
         man: NDArray[np.bool_],
+        wave: _Wave | None = None,
+        t0: FloatArray | None = None,
     ) -> tuple[FloatArray, FloatArray]:
         """Least distance to every intruder over ``[0, horizon]`` flying ``vel`` straight.
 
@@ -405,35 +494,56 @@ class NearOptimal:
         static intruders in closed form; turning ones (a sensed lateral
         acceleration) exactly against their constant-turn prediction, over at most
         ``turn_horizon_s``; a fast manoeuvring one (``man``, (E', M)) turns for
-        ``manoeuvre_turn_s`` and then flies straight on up to the horizon.
+        ``manoeuvre_turn_s`` and then flies straight on up to the horizon. One with
+        a fitted weave (``wave``, (E', M), of now; ``r`` and ``v`` hold ``t0`` (E', K)
+        seconds from now, 0 by default) weaves over ``turn_horizon_s`` and then
+        flies straight on.
         """
         k = vel.shape[1]
         r4 = r if r.ndim == 4 else np.broadcast_to(r[:, None], (r.shape[0], k, *r.shape[1:]))
         v4 = v if v.ndim == 4 else np.broadcast_to(v[:, None], (v.shape[0], k, *v.shape[1:]))
         d, t = hmd_straight(r4, v4 - vel[:, :, None, :], horizon[:, :, None])
-        turning = (acc != 0.0) & mask
+        weaves = np.zeros(acc.shape, dtype=bool) if wave is None else wave.omega > 0.0
+        turning = ((acc != 0.0) | weaves) & mask
         if turning.any():
             ee, mm = np.nonzero(turning)
             ee = np.repeat(ee, k)
             mm = np.repeat(mm, k)
             kk = np.tile(np.arange(k), ee.size // k)
-            straight = man[ee, mm]
-            trust = np.where(
-                straight,
-                min(self.params.manoeuvre_turn_s, self.params.turn_horizon_s),
-                self.params.turn_horizon_s,
-            )
-            d_t, t_t = _least_turn_then_straight(
-                r4[ee, kk, mm],
-                v4[ee, kk, mm],
-                acc[ee, mm],
-                vel[ee, kk],
-                horizon[ee, kk],
-                trust,
-                straight,
-            )
-            d[ee, kk, mm] = d_t
-            t[ee, kk, mm] = t_t
+            w = weaves[ee, mm]
+            ec, kc, mc = ee[~w], kk[~w], mm[~w]
+            if ec.size:
+                straight = man[ec, mc]
+                trust = np.where(
+                    straight,
+                    min(self.params.manoeuvre_turn_s, self.params.turn_horizon_s),
+                    self.params.turn_horizon_s,
+                )
+                d_t, t_t = _least_turn_then_straight(
+                    r4[ec, kc, mc],
+                    v4[ec, kc, mc],
+                    acc[ec, mc],
+                    vel[ec, kc],
+                    horizon[ec, kc],
+                    trust,
+                    straight,
+                )
+                d[ec, kc, mc] = d_t
+                t[ec, kc, mc] = t_t
+            if w.any() and wave is not None:
+                ew, kw, mw = ee[w], kk[w], mm[w]
+                omega = wave.omega[ew, mw]
+                shift = 0.0 if t0 is None else t0[ew, kw] * omega
+                d_w, t_w = _least_weave_then_straight(
+                    r4[ew, kw, mw],
+                    v4[ew, kw, mw],
+                    _Wave(omega, wave.amp[ew, mw], wave.phase[ew, mw] + shift),
+                    vel[ew, kw],
+                    horizon[ew, kw],
+                    self.params.turn_horizon_s,
+                )
+                d[ew, kw, mw] = d_w
+                t[ew, kw, mw] = t_w
         return d, t
 
     def _goal_turn_clear(
@@ -459,16 +569,17 @@ class NearOptimal:
         v = obs.intruder_velocity[rows]
         acc = self._acc[rows]
         man = self._man_fast[rows]
+        wave = self._wave.take(rows)
         heads = chi_g[:, None]
         t_turn, p1, _ = _turn_onto(p, psi, speed, cmax, heads)
-        least = self._arc_least(p, psi, speed, cmax, r, v, acc, man, heads, t_turn)[:, 0, :]
-        r1, v1 = self._predict(r, v, acc, man, t_turn)
+        least = self._arc_least(p, psi, speed, cmax, r, v, acc, man, heads, t_turn, wave)[:, 0, :]
+        r1, v1 = self._predict(r, v, acc, man, t_turn, wave)
         r1 = r1 - (p1 - p[:, None, :])[:, :, None, :]
         leg = obs.goal[rows][:, None, :] - p1
         leg_len = np.sqrt(np.sum(leg * leg, axis=-1))
         vel = speed[:, None, None] * leg / np.maximum(leg_len, 1e-9)[..., None]
         span = np.minimum(leg_len / np.maximum(speed, 1e-9)[:, None], prm.horizon_s)
-        d_leg, _ = self._least_distance(r1, v1, acc, mask, vel, span, man)
+        d_leg, _ = self._least_distance(r1, v1, acc, mask, vel, span, man, wave, t_turn)
         least = np.minimum(least, d_leg[:, 0, :])
         ok = np.asarray(((least >= floor) | ~mask).all(axis=1), dtype=bool)
         return ok
@@ -485,6 +596,7 @@ class NearOptimal:
         man: NDArray[np.bool_],
         heads: FloatArray,
         t_turn: FloatArray,
+        wave: _Wave,
         start: bool = True,
     ) -> FloatArray:
         """Least distance (E', K, M) to each intruder along the turn onto ``heads``.
@@ -504,7 +616,7 @@ class NearOptimal:
         heads_s = np.repeat(heads, s, axis=1)
         tau = (t_turn[:, :, None] * frac).reshape(n, k * s)
         _, pa, _ = _turn_onto(p, psi, speed, cmax, heads_s, limit=tau)
-        ra, _ = self._predict(r, v, acc, man, tau)
+        ra, _ = self._predict(r, v, acc, man, tau, wave)
         ra = ra - (pa - p[:, None, :])[:, :, None, :]
         sq = np.moveaxis(np.sum(ra * ra, axis=-1).reshape(n, k, s, -1), 2, 0)  # (S, E', K, M)
         mid = np.clip(np.argmin(sq, axis=0), 1, sq.shape[0] - 2)[None]
@@ -524,17 +636,20 @@ class NearOptimal:
         acc: FloatArray,
         man: NDArray[np.bool_],
         tau: FloatArray,
+        wave: _Wave | None = None,
     ) -> tuple[FloatArray, FloatArray]:
         """Intruders' relative position and velocity after ``tau`` (E', K) seconds.
 
         ``r``, ``v`` (E', M, 2), ``acc``, ``man`` (E', M); returns (E', K, M, 2) each,
         on the constant-turn prediction (straight where ``acc == 0``; a fast
-        manoeuvring intruder flies straight on after ``manoeuvre_turn_s``); positions relative to
-        where the ownship is *now*.
+        manoeuvring intruder flies straight on after ``manoeuvre_turn_s``), or on the
+        fitted weave (``wave``, (E', M)) over ``turn_horizon_s`` and straight on after
+        it; positions relative to where the ownship is *now*.
         """
         n, m = acc.shape
         k = tau.shape[1]
-        if not acc.any():  # all straight or static: no turn model needed
+        weaves = np.zeros(acc.shape, dtype=bool) if wave is None else wave.omega > 0.0
+        if not acc.any() and not weaves.any():  # all straight or static: no turn model
             pos = r[:, None, :, :] + v[:, None, :, :] * tau[:, :, None, None]
             return pos, np.broadcast_to(v[:, None, :, :], pos.shape)
         model = Turn.from_state(
@@ -549,7 +664,19 @@ class NearOptimal:
         )
         vel = model.velocity(t_c)
         pos = model.position(t_c) + vel * (t - t_c)[:, None]
-        return pos.reshape(n, k, m, 2), vel.reshape(n, k, m, 2)
+        pos, vel = pos.reshape(n, k, m, 2), vel.reshape(n, k, m, 2)
+        if weaves.any() and wave is not None:
+            ew, mw = np.nonzero(weaves)
+            ew, mw = np.repeat(ew, k), np.repeat(mw, k)
+            kw = np.tile(np.arange(k), ew.size // k)
+            tw = tau[ew, kw]
+            t_w = np.minimum(tw, self.params.turn_horizon_s)
+            p_w, v_w = weave_state(
+                r[ew, mw], v[ew, mw], wave.amp[ew, mw], wave.omega[ew, mw], wave.phase[ew, mw], t_w
+            )
+            pos[ew, kw, mw] = p_w + v_w * (tw - t_w)[:, None]
+            vel[ew, kw, mw] = v_w
+        return pos, vel
 
     def _track(
         self,
@@ -615,7 +742,8 @@ class NearOptimal:
         horizon = np.minimum(t_star, self.params.horizon_s)[:, None]
         mask = obs.intruder_mask[rows]
         man = self._man_fast[rows]
-        dmin, _ = self._least_distance(r, v, acc, mask, vel[:, None, :], horizon, man)
+        wave = self._wave.take(rows)
+        dmin, _ = self._least_distance(r, v, acc, mask, vel[:, None, :], horizon, man, wave)
         young &= ((dmin[:, 0, :] >= floor) | ~mask).all(axis=1)
         # the edge's rate of turn: where it will be seen from after one step (a turning
         # intruder's edge: none, like in the full plan)
@@ -699,6 +827,7 @@ class NearOptimal:
         is_hold = np.arange(k) == k_hold
         idx = np.arange(n)
         acc = self._acc[rows]
+        wave = self._wave.take(rows)
         q_own = q[idx[:, None], owner, :]  # (n, K, 2)
         ride_own = ride[idx[:, None], owner]  # (n, K)
         v_own = v[idx[:, None], owner, :]
@@ -723,8 +852,10 @@ class NearOptimal:
         # a turning intruder's edge: its closest approach along the candidate on its own
         # (constant-turn) prediction, not on a straight extrapolation
         acc_own = acc[idx[:, None], owner]  # (n, K)
-        steady = ~self._manoeuvring[rows][idx[:, None], owner]
-        e_t, k_t = np.nonzero(is_edge[None, :] & (acc_own != 0.0) & steady)
+        # (and so is a weaving one's whose weave is known)
+        w_own = wave.omega[idx[:, None], owner]
+        steady = ~self._manoeuvring[rows][idx[:, None], owner] | (w_own > 0.0)
+        e_t, k_t = np.nonzero(is_edge[None, :] & ((acc_own != 0.0) | (w_own > 0.0)) & steady)
         if e_t.size:
             # (steady, so not manoeuvring: its turn is trusted over turn_horizon_s, never
             # the short trust of manoeuvre_turn_s)
@@ -732,16 +863,39 @@ class NearOptimal:
             r_t0 = (q_own - p[:, None, :])[e_t, k_t][:, None, :]
             v_t0 = v_own[e_t, k_t][:, None, :]
             a_t0 = acc_own[e_t, k_t][:, None]
-            rq, vq = self._predict(r_t0, v_t0, a_t0, man_t, t_turn[e_t, k_t][:, None])
-            q1[e_t, k_t] = rq[:, 0, 0] + p[e_t]
-            _, t_ca = least_distance_turn(
-                q1[e_t, k_t] - p1[e_t, k_t],
-                vq[:, 0, 0],
-                a_t0[:, 0],
-                vel_c[e_t, k_t],
-                np.full(e_t.size, prm.turn_horizon_s),
+            own_t = owner[e_t, k_t]
+            wave_t = _Wave(
+                wave.omega[e_t, own_t][:, None],
+                wave.amp[e_t, own_t][:, None],
+                wave.phase[e_t, own_t][:, None],
             )
-            t_turning = np.asarray(t_ca, dtype=float)
+            tt = t_turn[e_t, k_t]
+            rq, vq = self._predict(r_t0, v_t0, a_t0, man_t, tt[:, None], wave_t)
+            q1[e_t, k_t] = rq[:, 0, 0] + p[e_t]
+            t_turning = np.empty(e_t.size)
+            c = np.flatnonzero(wave_t.omega[:, 0] == 0.0)
+            ec, kc = e_t[c], k_t[c]
+            _, t_ca = least_distance_turn(
+                q1[ec, kc] - p1[ec, kc],
+                vq[c, 0, 0],
+                a_t0[c, 0],
+                vel_c[ec, kc],
+                np.full(c.size, prm.turn_horizon_s),
+            )
+            t_turning[c] = t_ca
+            w = np.flatnonzero(wave_t.omega[:, 0] > 0.0)
+            if w.size:
+                ew, kw = e_t[w], k_t[w]
+                om = wave_t.omega[w, 0]
+                _, t_turning[w] = least_distance_weave(
+                    q1[ew, kw] - p1[ew, kw],
+                    vq[w, 0, 0],
+                    wave_t.amp[w, 0],
+                    om,
+                    wave_t.phase[w, 0] + om * tt[w],
+                    vel_c[ew, kw],
+                    np.full(w.size, prm.turn_horizon_s),
+                )
             # only a closest approach inside the span searched: one at its end is no
             # approach at all (the search stopped), and the straight one stands
             inner = t_turning < prm.turn_horizon_s * (1.0 - 1e-9)
@@ -761,7 +915,7 @@ class NearOptimal:
             # its turn trusted over turn_horizon_s, as everywhere, and straight after it)
             tau_g = t_turn[e_t, k_t][:, None] + taus[e_t, k_t]  # (N, G)
             tau_c = np.minimum(tau_g, prm.turn_horizon_s)
-            rg, vg = self._predict(r_t0, v_t0, a_t0, man_t, tau_c)
+            rg, vg = self._predict(r_t0, v_t0, a_t0, man_t, tau_c, wave_t)
             rg = rg + vg * (tau_g - tau_c)[:, :, None, None]
             q_t[e_t, k_t] = rg[:, :, 0] + p[e_t][:, None, :]
             vq_t = vq_t.copy()
@@ -810,10 +964,10 @@ class NearOptimal:
             np.maximum(horizon[:, k_hold], prm.recovery_horizon_s), prm.horizon_s
         )
         man = self._man_fast[rows]
-        r1, v1 = self._predict(r, v, acc, man, t_turn)
+        r1, v1 = self._predict(r, v, acc, man, t_turn, wave)
         r1 = r1 - (p1 - p[:, None, :])[:, :, None, :]
-        dmin, _ = self._least_distance(r1, v1, acc, mask, vel_c, horizon, man)
-        arc = self._arc_least(p, psi, speed, cmax, r, v, acc, man, cand, t_turn)
+        dmin, _ = self._least_distance(r1, v1, acc, mask, vel_c, horizon, man, wave, t_turn)
+        arc = self._arc_least(p, psi, speed, cmax, r, v, acc, man, cand, t_turn, wave)
         dmin = np.minimum(dmin, arc)
         # the committed edge, and the heading held for it, stay clear down to
         # commit_ratio Rp (or the distance now, if already inside): a plan being flown is
@@ -845,14 +999,15 @@ class NearOptimal:
             plans.append((horizon, np.where(early, late, est), np.zeros_like(early)))
         scored = []
         for t_lv, est_p, own_out in plans:
-            r2, v2 = self._predict(r, v, acc, man, t_turn + t_lv)
+            r2, v2 = self._predict(r, v, acc, man, t_turn + t_lv, wave)
             p_leave = p1 + vel_c * t_lv[..., None]
             r2 = r2 - (p_leave - p[:, None, :])[:, :, None, :]
             leg = goal[:, None, :] - p_leave
             leg_len = np.sqrt(np.sum(leg * leg, axis=-1))
             vel_leg = speed[:, None, None] * leg / np.maximum(leg_len, 1e-9)[..., None]
+            span_leg = np.minimum(leg_len / speed[:, None], prm.horizon_s)
             d_leg, _ = self._least_distance(
-                r2, v2, acc, mask, vel_leg, np.minimum(leg_len / speed[:, None], prm.horizon_s), man
+                r2, v2, acc, mask, vel_leg, span_leg, man, wave, t_turn + t_lv
             )
             # (a static intruder's own rounding is in the time estimate: its leg is from the
             # tangent point; a moving one's edge is left only where the leg clears it)
@@ -964,6 +1119,7 @@ class NearOptimal:
                 v[sel],
                 acc[sel],
                 man[sel],
+                wave.take(sel),
                 mask[sel],
                 heads,
                 ok_h,
@@ -987,6 +1143,7 @@ class NearOptimal:
         v: FloatArray,
         acc: FloatArray,
         man: NDArray[np.bool_],
+        wave: _Wave,
         mask: NDArray[np.bool_],
         heads: FloatArray,
         ok: NDArray[np.bool_],
@@ -1000,11 +1157,11 @@ class NearOptimal:
         feasible candidate does not throw the aircraft round.
         """
         t_turn, p1, vel = _turn_onto(p, psi, speed, cmax, heads)
-        rel1, v1 = self._predict(r, v, acc, man, t_turn)
+        rel1, v1 = self._predict(r, v, acc, man, t_turn, wave)
         rel1 = rel1 - (p1 - p[:, None, :])[:, :, None, :]
         span = np.full(heads.shape, self.params.recovery_horizon_s)
-        least, _ = self._least_distance(rel1, v1, acc, mask, vel, span, man)
-        arc = self._arc_least(p, psi, speed, cmax, r, v, acc, man, heads, t_turn, start=False)
+        least, _ = self._least_distance(rel1, v1, acc, mask, vel, span, man, wave, t_turn)
+        arc = self._arc_least(p, psi, speed, cmax, r, v, acc, man, heads, t_turn, wave, start=False)
         least = np.minimum(least, arc)
         score = np.where(mask[:, None, :], least, np.inf).min(axis=2)
         score = np.where(ok, score, -np.inf)
@@ -1076,8 +1233,11 @@ class NearOptimal:
         straight = self._man_fast[rows][ee, mm]
         trust_s = min(self.params.manoeuvre_turn_s, self.params.turn_horizon_s)
         trust = np.where(straight, trust_s, self.params.turn_horizon_s)
+        wave = self._wave.take(rows)
+        wave = _Wave(wave.omega[ee, mm], wave.amp[ee, mm], wave.phase[ee, mm])
+        weaves = wave.omega > 0.0
         span = np.sqrt(np.sum(to_goal**2, -1)) / speed
-        span = np.minimum(span, np.where(straight, self.params.horizon_s, trust))
+        span = np.minimum(span, np.where(straight | weaves, self.params.horizon_s, trust))
         need = ride[ee, mm]
         # left edges open to the left. (Known flaw, kept for now: that holds for the first
         # root of cone_edges; the second, which exists for an intruder faster than the
@@ -1098,13 +1258,31 @@ class NearOptimal:
             t_turn, p1, vel = _turn_onto(p0[sel], psi[sel], speed[sel], cmax[sel], heading[:, None])
             t1 = t_turn[:, 0]
             st = straight[sel]
-            t_c = np.where(st, np.minimum(t1, trust_s), t1)
-            model = Turn.from_state(r0[sel], v0[sel], a0[sel])
-            v1 = model.velocity(t_c)
-            r1 = model.position(t_c) + v1 * (t1 - t_c)[:, None] - p1[:, 0]
-            d_t, _ = _least_turn_then_straight(
-                r1, v1, model.accel, vel[:, 0], span[sel], trust[sel], st
-            )
+            d_t = np.empty(sel.size)
+            c = np.flatnonzero(~weaves[sel])
+            if c.size:
+                t_c = np.where(st[c], np.minimum(t1[c], trust_s), t1[c])
+                model = Turn.from_state(r0[sel[c]], v0[sel[c]], a0[sel[c]])
+                v1 = model.velocity(t_c)
+                r1 = model.position(t_c) + v1 * (t1[c] - t_c)[:, None] - p1[c, 0]
+                d_t[c], _ = _least_turn_then_straight(
+                    r1, v1, model.accel, vel[c, 0], span[sel[c]], trust[sel[c]], st[c]
+                )
+            w = np.flatnonzero(weaves[sel])
+            if w.size:
+                ws = sel[w]
+                tw = t1[w]
+                r1, v1 = weave_state(
+                    r0[ws], v0[ws], wave.amp[ws], wave.omega[ws], wave.phase[ws], tw
+                )
+                d_t[w], _ = _least_weave_then_straight(
+                    r1 - p1[w, 0],
+                    v1,
+                    _Wave(wave.omega[ws], wave.amp[ws], wave.phase[ws] + wave.omega[ws] * tw),
+                    vel[w, 0],
+                    span[ws],
+                    self.params.turn_horizon_s,
+                )
             return np.asarray(d_t - need[sel])
 
         every = np.arange(ee.size)

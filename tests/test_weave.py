@@ -1,0 +1,90 @@
+"""The weave fit and prediction that near-optimal uses for cosine-turn intruders."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from uavoid.guidance.weave import fit_weave, least_distance_weave, weave_state
+from uavoid.motion.cosine import CosineTurn
+
+DT = 0.1
+LAG = 15
+
+
+def _history(model: CosineTurn, t_now: float) -> np.ndarray:
+    steps = np.arange(-3 * LAG, 1) * DT
+    n = model.n
+    return np.stack([model.lateral_acceleration(np.full(n, t_now + s)) for s in steps], axis=-1)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    amp=st.floats(0.05, 3.0),
+    period=st.floats(20.0, 600.0),
+    phase=st.floats(-np.pi, np.pi),
+    t_now=st.floats(0.0, 500.0),
+)
+def test_fit_recovers_the_weave(amp: float, period: float, phase: float, t_now: float) -> None:
+    model = CosineTurn([0.0, 0.0], 0.3, 100.0, amp, period, phase)
+    omega, a, ph, ok = fit_weave(_history(model, t_now), DT, LAG)
+    assert ok.all()
+    assert omega[0] == pytest.approx(2 * np.pi / period, rel=1e-6)
+    # the fitted weave gives the acceleration now and a quarter period on
+    for tau in (0.0, 0.25 * period):
+        sensed = model.lateral_acceleration(t_now + tau)[0]
+        assert a[0] * np.cos(omega[0] * tau + ph[0]) == pytest.approx(sensed, abs=1e-6 * amp)
+
+
+def test_fit_rejects_what_is_no_weave() -> None:
+    tau = np.arange(-3 * LAG, 1) * DT
+    rng = np.random.default_rng(3)
+    cases = np.stack(
+        [
+            np.full(tau.size, 0.8),  # a constant turn
+            np.where(tau < -1.0, 0.0, 0.8),  # a turn that starts
+            0.2 * tau,  # a ramp
+            0.5 * np.cos(0.05 * tau) + rng.normal(0.0, 0.01, tau.size),  # a noisy weave
+            np.zeros(tau.size),  # straight
+        ]
+    )
+    _, _, _, ok = fit_weave(cases, DT, LAG)
+    assert not ok.any()
+    partial = 0.5 * np.cos(0.05 * tau)
+    partial[0] = np.nan  # not yet sensed long enough
+    assert not fit_weave(partial, DT, LAG)[3]
+
+
+def test_state_and_least_distance_follow_the_cosine_model() -> None:
+    rng = np.random.default_rng(0)
+    n = 40
+    model = CosineTurn(
+        np.zeros((n, 2)),
+        rng.uniform(-3, 3, n),
+        rng.uniform(50, 150, n),
+        rng.uniform(-1.8, 1.8, n),
+        rng.uniform(60, 240, n),
+        rng.uniform(-3, 3, n),
+    )
+    t_now = 30.0
+    omega, amp, phase, ok = fit_weave(_history(model, t_now), DT, LAG)
+    assert ok.all()
+    now = np.full(n, t_now)
+    p0, v0 = model.position(now), model.velocity(now)
+    tau = rng.uniform(0.0, 300.0, n)
+    p, v = weave_state(p0, v0, amp, omega, phase, tau)
+    np.testing.assert_allclose(p, model.position(t_now + tau), atol=1e-3)
+    np.testing.assert_allclose(v, model.velocity(t_now + tau), atol=1e-8)
+
+    r = rng.normal(0.0, 5000.0, (n, 2))  # intruder relative to the ownship, now
+    own = np.stack([np.zeros(n), np.full(n, 103.0)], axis=-1)
+    horizon = np.full(n, 120.0)
+    d, t = least_distance_weave(r, v0, amp, omega, phase, own, horizon)
+    times = np.linspace(0.0, 120.0, 24001)
+    rel = r + model.position(t_now + times[:, None]) - p0 - own * times[:, None, None]
+    dense = np.sqrt(np.sum(rel**2, axis=-1))
+    # within 5 cm of the dense minimum (the parabola may land either side of it)
+    np.testing.assert_allclose(d, dense.min(axis=0), atol=0.05)
+    np.testing.assert_allclose(t, times[np.argmin(dense, axis=0)], atol=0.05)
