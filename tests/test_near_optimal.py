@@ -177,8 +177,10 @@ def test_paper_scenarios(sid: str, paper_runs: dict[str, object]) -> None:
 # closest approach between samples (0103), a static detour costed as a cut (0119, 0056),
 # a passed intruder's edge costed as direct to the goal through another one (0128: +-C
 # every step for 50 s), a turning intruder's edge costed on a straight extrapolation (0173:
-# 36 % over the optimum, 17 sign changes)
-REGRESSIONS = (27, 56, 103, 119, 128, 173, 193, 199)
+# 36 % over the optimum, 17 sign changes), a cosine intruder predicted on a constant turn
+# (0044: 40 sign changes, 0154: 38), a large turn's two fixed points taken in turn (0135:
+# +-C every step, 24 sign changes)
+REGRESSIONS = (27, 44, 56, 103, 119, 128, 135, 154, 173, 193, 199)
 
 
 @pytest.fixture(scope="module")

@@ -93,14 +93,18 @@ def _turn_onto(
     cmax: FloatArray,
     heading: FloatArray,
     limit: FloatArray | None = None,
+    direction: int = 0,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Turn at the rate limit from ``(p, psi)`` onto each ``heading`` (E, K).
 
     Returns the turn's duration (E, K), where it ends (E, K, 2) and the velocity
     on the new heading (E, K, 2). With ``limit`` (E, K), the position after
-    ``limit`` seconds of the turn instead.
+    ``limit`` seconds of the turn instead. The turn is the shorter way round, or
+    with ``direction`` +1 (-1) always to the left (right).
     """
     delta = _wrap(heading - psi[:, None])
+    if direction:
+        delta = np.mod(direction * (heading - psi[:, None]), _TWO_PI) * direction
     t_turn = np.abs(delta) / cmax[:, None]
     tau = t_turn if limit is None else np.minimum(limit, t_turn)
     half = 0.5 * np.sign(delta) * cmax[:, None] * tau
@@ -835,15 +839,38 @@ class NearOptimal:
         # that turn ends, with its (straight or static) intruder moved on meanwhile; two
         # passes of the fixed point heading -> turn -> edge (not the held heading)
         straight_edge = is_edge[None, :] & ~is_hold[None, :] & (acc[idx[:, None], owner] == 0.0)
-        if straight_edge.any():
+
+        def settle(direction: int) -> tuple[FloatArray, NDArray[np.bool_]]:
+            c, ok = cand, valid
             for _ in range(2):
-                t_turn, p1, _ = _turn_onto(p, psi, speed, cmax, cand)
+                t_turn, p1, _ = _turn_onto(p, psi, speed, cmax, c, direction=direction)
                 r1 = q_own + v_own * t_turn[..., None] - p1
                 e1, ok1 = cone_edges(r1, v_own, speed[:, None], ride_own)  # (n, K, 4)
                 e1 = np.take_along_axis(e1, which[:, :, None], 2)
                 ok1 = np.take_along_axis(ok1, which[:, :, None], 2)
-                cand = np.where(straight_edge, e1[..., 0], cand)
-                valid = np.where(straight_edge, valid & ok1[..., 0], valid)
+                c = np.where(straight_edge, e1[..., 0], c)
+                ok = np.where(straight_edge, ok & ok1[..., 0], ok)
+            return c, ok
+
+        if straight_edge.any():
+            c0, ok0 = settle(0)
+            # a large turn onto the edge can have a fixed point each way round (the edge
+            # seen after turning left, and after turning right), and which one the
+            # passes find flips with the heading, at +-C every step (random-s1-0135):
+            # take the smaller turn of those found each way round, consistently
+            big = straight_edge & (np.abs(_wrap(c0 - psi[:, None])) > 0.5 * np.pi)
+            if big.any():
+                c_l, ok_l = settle(1)
+                c_r, ok_r = settle(-1)
+                d_l = _wrap(c_l - psi[:, None])
+                d_r = _wrap(c_r - psi[:, None])
+                ok_l &= d_l > 0.0  # (turned onto the short way round, as it is flown)
+                ok_r &= d_r < 0.0
+                left = ok_l & (~ok_r | (d_l <= -d_r))
+                right = ok_r & ~left
+                c0 = np.where(big & left, c_l, np.where(big & right, c_r, c0))
+                ok0 = np.where(big & left, ok_l, np.where(big & right, ok_r, ok0))
+            cand, valid = c0, ok0
 
         # time to goal: turn at C onto the candidate, then fly it
         t_turn, p1, vel_c = _turn_onto(p, psi, speed, cmax, cand)
