@@ -840,37 +840,39 @@ class NearOptimal:
         # passes of the fixed point heading -> turn -> edge (not the held heading)
         straight_edge = is_edge[None, :] & ~is_hold[None, :] & (acc[idx[:, None], owner] == 0.0)
 
-        def settle(direction: int) -> tuple[FloatArray, NDArray[np.bool_]]:
-            c, ok = cand, valid
+        def settle(e: NDArray[np.int64], direction: int) -> tuple[FloatArray, NDArray[np.bool_]]:
+            # (the rows e only, each pass from the edges as seen now)
+            c, ok, st = cand0[e], valid0[e], straight_edge[e]
             for _ in range(2):
-                t_turn, p1, _ = _turn_onto(p, psi, speed, cmax, c, direction=direction)
-                r1 = q_own + v_own * t_turn[..., None] - p1
-                e1, ok1 = cone_edges(r1, v_own, speed[:, None], ride_own)  # (n, K, 4)
-                e1 = np.take_along_axis(e1, which[:, :, None], 2)
-                ok1 = np.take_along_axis(ok1, which[:, :, None], 2)
-                c = np.where(straight_edge, e1[..., 0], c)
-                ok = np.where(straight_edge, ok & ok1[..., 0], ok)
+                t_turn, p1, _ = _turn_onto(p[e], psi[e], speed[e], cmax[e], c, direction=direction)
+                r1 = q_own[e] + v_own[e] * t_turn[..., None] - p1
+                e1, ok1 = cone_edges(r1, v_own[e], speed[e, None], ride_own[e])  # (n, K, 4)
+                e1 = np.take_along_axis(e1, which[e, :, None], 2)
+                ok1 = np.take_along_axis(ok1, which[e, :, None], 2)
+                c = np.where(st, e1[..., 0], c)
+                ok = np.where(st, ok & ok1[..., 0], ok)
             return c, ok
 
         if straight_edge.any():
-            c0, ok0 = settle(0)
+            cand0, valid0 = cand, valid
+            cand, valid = settle(idx, 0)
             # a large turn onto the edge can have a fixed point each way round (the edge
             # seen after turning left, and after turning right), and which one the
             # passes find flips with the heading, at +-C every step (random-s1-0135):
             # take the smaller turn of those found each way round, consistently
-            big = straight_edge & (np.abs(_wrap(c0 - psi[:, None])) > 0.5 * np.pi)
-            if big.any():
-                c_l, ok_l = settle(1)
-                c_r, ok_r = settle(-1)
-                d_l = _wrap(c_l - psi[:, None])
-                d_r = _wrap(c_r - psi[:, None])
+            big = straight_edge & (np.abs(_wrap(cand - psi[:, None])) > 0.5 * np.pi)
+            e_b = np.flatnonzero(big.any(axis=1))
+            if e_b.size:
+                c_l, ok_l = settle(e_b, 1)
+                c_r, ok_r = settle(e_b, -1)
+                d_l = _wrap(c_l - psi[e_b, None])
+                d_r = _wrap(c_r - psi[e_b, None])
                 ok_l &= d_l > 0.0  # (turned onto the short way round, as it is flown)
                 ok_r &= d_r < 0.0
-                left = ok_l & (~ok_r | (d_l <= -d_r))
-                right = ok_r & ~left
-                c0 = np.where(big & left, c_l, np.where(big & right, c_r, c0))
-                ok0 = np.where(big & left, ok_l, np.where(big & right, ok_r, ok0))
-            cand, valid = c0, ok0
+                left = big[e_b] & ok_l & (~ok_r | (d_l <= -d_r))
+                right = big[e_b] & ok_r & ~left
+                cand[e_b] = np.where(left, c_l, np.where(right, c_r, cand[e_b]))
+                valid[e_b] = np.where(left, ok_l, np.where(right, ok_r, valid[e_b]))
 
         # time to goal: turn at C onto the candidate, then fly it
         t_turn, p1, vel_c = _turn_onto(p, psi, speed, cmax, cand)
