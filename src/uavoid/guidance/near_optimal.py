@@ -7,9 +7,10 @@ the faster tangent. What changes (see ``docs/near-optimal.md``):
 * Candidate headings are the goal bearing and the edges of every intruder's
   collision cone at the ownship's constant speed (:func:`~uavoid.guidance.cone.cone_edges`;
   exact for static and straight intruders, refined against the constant-turn
-  prediction for turning ones). A candidate is feasible when its straight
-  continuation keeps every intruder at least the riding radius away up to the
-  candidate's horizon.
+  prediction for turning ones, or the weave fitted to a weaving one's sensed
+  accelerations, :mod:`uavoid.guidance.weave`). A candidate is feasible when its
+  straight continuation keeps every intruder at least the riding radius away up
+  to the candidate's horizon.
 * Each candidate's time to goal is estimated with the turn-rate limit (the turn
   onto the heading counts): tangent + arc + tangent round a static obstacle,
   fly-the-edge-then-direct round a moving one.
