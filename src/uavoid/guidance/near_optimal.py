@@ -41,7 +41,7 @@ from uavoid.errors import InputError
 from uavoid.guidance.base import Command, Observation, register_law, saturate
 from uavoid.guidance.cone import cone_edges, hmd_straight
 from uavoid.guidance.tangents import maneuver_paths
-from uavoid.guidance.weave import fit_weave, least_distance_weave, weave_state
+from uavoid.guidance.weave import fit_weave, least_distance_weave, parabola_vertex, weave_state
 from uavoid.motion.base import Turn
 
 __all__ = ["NearOptimal", "NearOptimalParams"]
@@ -628,9 +628,7 @@ class NearOptimal:
         g0 = np.take_along_axis(sq, mid - 1, 0)[0]
         g1 = np.take_along_axis(sq, mid, 0)[0]
         g2 = np.take_along_axis(sq, mid + 1, 0)[0]
-        curv = g0 - 2.0 * g1 + g2
-        off = np.clip(0.5 * (g0 - g2) / np.where(curv > 0.0, curv, 1.0), -1.0, 1.0)
-        vertex = np.where(curv > 0.0, g1 - 0.25 * (g0 - g2) * off, g1)
+        vertex, _, _ = parabola_vertex(g0, g1, g2)
         least: FloatArray = np.sqrt(np.maximum(np.minimum(vertex, sq.min(axis=0)), 0.0))
         return least
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["fit_weave", "least_distance_weave", "weave_state"]
+__all__ = ["fit_weave", "least_distance_weave", "parabola_vertex", "weave_state"]
 
 FloatArray = NDArray[np.float64]
 
@@ -98,6 +98,22 @@ def fit_weave(
     amp = np.where(ok, np.hypot(alpha, beta), 0.0)
     phase = np.where(ok, np.arctan2(-beta, alpha), 0.0)
     return np.where(ok, omega, 0.0), amp, phase, ok
+
+
+def parabola_vertex(
+    g0: FloatArray, g1: FloatArray, g2: FloatArray
+) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Vertex of the parabola through three evenly spaced samples ``g0, g1, g2``.
+
+    Returns its value (``g1`` where the parabola is not convex), its offset from
+    the middle sample in sample spacings (clipped to [-1, 1]) and where it is
+    convex.
+    """
+    curv = g0 - 2.0 * g1 + g2
+    curved = curv > 0.0
+    off = np.clip(0.5 * (g0 - g2) / np.where(curved, curv, 1.0), -1.0, 1.0)
+    vertex = np.where(curved, g1 - 0.25 * (g0 - g2) * off, g1)
+    return vertex, off, curved
 
 
 def _heading(
@@ -209,10 +225,8 @@ def least_distance_weave(
     mid = np.clip(j, 1, samples - 1)
     rows = np.arange(n)
     g0, g1, g2 = sq[rows, mid - 1], sq[rows, mid], sq[rows, mid + 1]
-    curv = g0 - 2.0 * g1 + g2
-    off = np.clip(0.5 * (g0 - g2) / np.where(curv > 0.0, curv, 1.0), -1.0, 1.0)
-    vertex = np.where(curv > 0.0, g1 - 0.25 * (g0 - g2) * off, g1)
-    use = (curv > 0.0) & (vertex < sq[rows, j])
+    vertex, off, curved = parabola_vertex(g0, g1, g2)
+    use = curved & (vertex < sq[rows, j])
     step = horizon / samples
     t = np.where(use, tau[rows, mid] + off * step, tau[rows, j])
     d: FloatArray = np.sqrt(np.maximum(np.where(use, vertex, sq[rows, j]), 0.0))
