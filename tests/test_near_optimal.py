@@ -202,3 +202,21 @@ def test_random_regressions_keep_separation(pos: int, regression_runs: object) -
     # recorded in the closing note), so it is held to that, not let go
     limit = 5 if REGRESSIONS[pos] == 27 else 4
     assert res.turn_rate_sign_changes[pos] <= limit  # type: ignore[attr-defined]
+
+
+@pytest.mark.slow
+def test_recovery_does_not_alternate_between_near_ties() -> None:
+    # random-s2-0156: caught between a turning and a weaving intruder, no heading is
+    # feasible from 58.7 s on. Two recovery headings, one each way round, kept nearly the
+    # same least distance and were taken on alternate steps (u reversed 47 times within
+    # half a second of the last reversal, 55 sign changes in all); recovery_hold keeps
+    # the last one while it is within 2 % of Rp of the best
+    s = load_scenario("random-s2-0156")
+    res = simulate(s, "near-optimal").single()
+    flown = res.u[np.isfinite(res.u)]  # (the last sample, at arrival, has no command)
+    assert flown.size == res.u.size - 1
+    assert np.all(np.abs(flown) <= s.max_turn_rate * (1 + 1e-12))
+    u = np.where(np.abs(flown) > 1e-3 * s.max_turn_rate, flown, 0.0)
+    sign = np.sign(u[u != 0.0])
+    flips = np.flatnonzero(sign[1:] != sign[:-1])
+    assert not np.any(np.diff(flips) <= 5)

@@ -226,6 +226,12 @@ class NearOptimalParams:
         With no feasible heading, the edge keeping the largest least distance is
         still flown while that distance is at least this fraction of Rp (0.98);
         below it, or inside Rp, the fan recovery takes over.
+    recovery_hold : float
+        The recovery keeps the heading it (or the plan) last aimed at while that
+        heading's least distance is within this fraction of Rp of the best one's, or at
+        least ``recovery_ratio`` Rp (0.02): two headings that keep nearly the same
+        distance, one each way round, are otherwise taken on alternate steps, and the
+        turn between them goes nowhere.
     leg_ratio : float
         The leg to the goal from where a candidate is left is clear when it keeps at
         least this fraction of Rp from every intruder (0.9); a leg that comes closer
@@ -285,6 +291,7 @@ class NearOptimalParams:
     manoeuvre_fast_ratio: float = 1.02
     recovery_horizon_s: float = 60.0
     recovery_ratio: float = 0.98
+    recovery_hold: float = 0.02
     leg_ratio: float = 0.9
     replan_s: float = 1.0
     deadband: float = 1e-4
@@ -1153,6 +1160,7 @@ class NearOptimal:
                 ok_h,
                 chi_g[sel],
                 obs.safety_radius[rows][sel] * prm.recovery_ratio,
+                obs.safety_radius[rows][sel] * prm.recovery_hold,
             )
             target[sel] = heads[np.arange(sel.size), keep]
             nxt[sel] = 0.0
@@ -1177,12 +1185,14 @@ class NearOptimal:
         ok: NDArray[np.bool_],
         chi_g: FloatArray,
         enough: FloatArray,
+        hold: FloatArray,
     ) -> NDArray[np.int64]:
         """Index of the heading whose turn-then-straight keeps the largest least distance.
 
         The last heading of ``heads`` is the previous step's target: it is kept while
         its least distance is at least ``enough``, so a one-step loss of every
-        feasible candidate does not throw the aircraft round.
+        feasible candidate does not throw the aircraft round, or within ``hold`` of
+        the best, so two near-ties are not taken in turn.
         """
         t_turn, p1, vel = _turn_onto(p, psi, speed, cmax, heads)
         rel1, v1 = self._predict(r, v, acc, man, t_turn, wave)
@@ -1198,7 +1208,9 @@ class NearOptimal:
         off = np.where(top, np.abs(_wrap(heads - chi_g[:, None])), np.inf)
         pick = np.argmin(off, axis=1)
         last = heads.shape[1] - 1
-        return np.where(score[:, last] >= enough, last, pick)
+        best = score.max(axis=1)
+        keep = score[:, last] >= np.minimum(enough, best - hold)
+        return np.where(keep, last, pick)
 
     def _refine_turning(
         self,
