@@ -1110,10 +1110,11 @@ class NearOptimal:
         side_k = np.where(is_edge, np.sign(_wrap(cand - chi_g[:, None])), 0).astype(np.int8)
         committed = self._side[rows][:, None]
         penalty = (committed != 0) & (side_k == -committed)
-        # (between the edges of the committed edge's own intruder only: another intruder's
-        # edge on the same side is a hand-over that the riding of a circle cannot see)
-        same_owner = owner == owner1[plan_e][:, None]
-        penalty |= (plan_k[:, None] > 0) & is_edge[None, :] & ~mine & same_owner
+        # (and between edges on the same side, another intruder's too: a hand-over from a
+        # feasible committed edge is taken once it is clearly faster, not when two
+        # estimates cross, for a leg's depth moves them with the heading and the two were
+        # taken in turn, every few steps, random-s2-0131)
+        penalty |= (plan_k[:, None] > 0) & is_edge[None, :] & ~mine
         cost = np.where(penalty, est * (1.0 + prm.switch_ratio) + prm.switch_s, est)
         cost = np.where(feasible, cost, np.inf)
         best = np.argmin(cost, axis=1)
