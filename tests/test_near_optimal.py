@@ -179,7 +179,8 @@ def test_paper_scenarios(sid: str, paper_runs: dict[str, object]) -> None:
 # every step for 50 s), a turning intruder's edge costed on a straight extrapolation (0173:
 # 36 % over the optimum, 17 sign changes), a cosine intruder predicted on a constant turn
 # (0044: 40 sign changes, 0154: 38), a large turn's two fixed points taken in turn (0135:
-# +-C every step, 24 sign changes)
+# +-C every step, 24 sign changes), a free hand-over between two intruders' edges whose
+# estimates cross (0122: 6, 0131: 7 sign changes)
 REGRESSIONS = (27, 44, 56, 103, 119, 122, 128, 131, 135, 154, 173, 193, 199)
 
 
