@@ -845,6 +845,7 @@ class NearOptimal:
         # that turn ends, with its (straight or static) intruder moved on meanwhile; two
         # passes of the fixed point heading -> turn -> edge (not the held heading)
         straight_edge = is_edge[None, :] & ~is_hold[None, :] & (acc[idx[:, None], owner] == 0.0)
+        cand0, valid0 = cand, valid  # the edges as seen now
 
         def settle(e: NDArray[np.int64], direction: int) -> tuple[FloatArray, NDArray[np.bool_]]:
             # (the rows e only, each pass from the edges as seen now)
@@ -860,7 +861,6 @@ class NearOptimal:
             return c, ok
 
         if straight_edge.any():
-            cand0, valid0 = cand, valid
             cand, valid = settle(idx, 0)
             # a large turn onto the edge can have a fixed point each way round (the edge
             # seen after turning left, and after turning right), and which one the
@@ -1205,11 +1205,11 @@ class NearOptimal:
         score = np.where(mask[:, None, :], least, np.inf).min(axis=2)
         score = np.where(ok, score, -np.inf)
         # prefer the heading nearest the goal among those within 1 m of the best
-        top = score >= score.max(axis=1, keepdims=True) - 1.0
+        best = score.max(axis=1)
+        top = score >= best[:, None] - 1.0
         off = np.where(top, np.abs(_wrap(heads - chi_g[:, None])), np.inf)
         pick = np.argmin(off, axis=1)
         last = heads.shape[1] - 1
-        best = score.max(axis=1)
         keep = score[:, last] >= np.minimum(enough, best - hold)
         return np.where(keep, last, pick)
 
