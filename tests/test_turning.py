@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from uavoid.conflict.cpa import closest_approach
@@ -243,8 +243,35 @@ def test_batch_equals_loop(batch: list, rp: float) -> None:
             np.testing.assert_array_equal(getattr(c, name)[k], getattr(one, name))
 
 
+def _window_bounds(c: TurningConflict, vi: np.ndarray, rp: float) -> list[float]:
+    """The unclipped window bounds ``t_m -+ half-chord`` of the outer and inner circles, s."""
+    speed = float(np.hypot(*vi))
+    if not np.isfinite(c.turn_radius) or speed == 0.0:
+        return []
+    out = []
+    for radius in (c.turn_radius + rp, c.turn_radius - rp):
+        if radius > c.r_m:
+            half = math.sqrt((radius - c.r_m) * (radius + c.r_m)) / speed
+            out += [float(c.t_m) - half, float(c.t_m) + half]
+    return out
+
+
 @settings(max_examples=40, deadline=None)
 @given(pairs(), st.floats(200.0, 3000.0), coord, coord, angle)
+# a window that ends at the present instant (the ownship starts on the inner circle):
+# rounding decides whether it is kept, so it is one of the knife edges left out below
+@example(
+    (
+        np.array([-168.2941969615793, 108.06046117362796]),
+        np.array([10.806046120805892, -16.82941969724824]),
+        np.array([10.806046117362795, 16.82941969615793]),
+        -0.5,
+    ),
+    200.0,
+    0.0,
+    0.0,
+    -2.6,
+)
 def test_translation_rotation_invariance(
     pair: tuple, rp: float, dx: float, dy: float, rot: float
 ) -> None:
@@ -257,6 +284,7 @@ def test_translation_rotation_invariance(
     assume(np.all(np.abs(c0.d_c[c0.valid] - rp) > scale))
     assume(not c0.valid.all() or abs(c0.d_c[0] - c0.d_c[1]) > scale)
     assume(np.all(np.abs(c0.windows[c0.valid]) > 1e-6) and abs(c0.t_m) > 1e-6)
+    assume(all(abs(t) > 1e-6 for t in _window_bounds(c0, vi, rp)))
     cr, sr = math.cos(rot), math.sin(rot)
     r = np.array([[cr, -sr], [sr, cr]])
     shift = np.array([dx, dy])
