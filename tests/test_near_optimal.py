@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from hypothesis import example, given, settings
@@ -221,3 +223,21 @@ def test_recovery_does_not_alternate_between_near_ties() -> None:
     sign = np.sign(u[u != 0.0])
     flips = np.flatnonzero(sign[1:] != sign[:-1])
     assert not np.any(np.diff(flips) <= 5)
+
+
+@pytest.mark.parametrize("left", [True, False])
+def test_goal_inside_the_turn_circle_is_reached(left: bool) -> None:
+    # a goal abeam at half the turn radius lies inside the circle of the turn toward it:
+    # turning at C toward it circles it for ever; the law flies on, then turns in
+    base = load_scenario("paper-crossing")
+    radius = base.speed / base.max_turn_rate
+    goal = np.array([0.0, (0.5 if left else -0.5) * radius])
+    sc = replace(base, position=np.zeros(2), heading=0.0, goal=goal, intruders=())
+    run = simulate(sc, "near-optimal")[0]
+    assert run.arrived
+    # at most the straight run that puts the goal on the circle plus a full turn
+    assert run.arrival_time_s <= (2.0 + 2.0 * np.pi) * radius / base.speed
+    # one way round, less than a circle (and at most a hair of correction onto the goal)
+    turned = np.sum(run.u[:-1]) * sc.dt
+    assert 0.0 < (1.0 if left else -1.0) * turned < 2.0 * np.pi
+    assert run.turn_rate_sign_changes <= 1

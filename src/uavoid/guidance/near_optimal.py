@@ -26,6 +26,8 @@ the faster tangent. What changes (see ``docs/near-optimal.md``):
 * Recovery: inside a protected circle, fly straight away from the nearest
   intruder (the heading that makes the range grow fastest); with no feasible
   heading outside, the heading that keeps the largest least distance.
+* Back to the goal: a goal inside the circle of the turn toward it (which that
+  turn would circle for ever) is first put on that circle by flying straight on.
 """
 
 from __future__ import annotations
@@ -453,6 +455,26 @@ class NearOptimal:
         final = (best == 0) & (dist_goal < 5.0 * speed * obs.dt)
         final &= np.abs(_wrap(chi_g - psi)) < 0.05
         target2 = np.where(final, psi, target2)
+        # a goal inside the circle the ownship turns on toward it cannot be reached by
+        # that turn, which would circle it for ever (random-s2-0120): fly straight on
+        # (where that is clear) until the goal is on or outside that circle, then turn
+        extend = self._goal_inside_turn(obs, best, chi_g)
+        if extend.any():
+            rows = np.flatnonzero(extend)
+            vel = speed[rows, None] * np.stack([np.cos(psi[rows]), np.sin(psi[rows])], -1)
+            span = np.full((rows.size, 1), prm.min_horizon_s)
+            d_s, _ = self._least_distance(
+                r[rows],
+                obs.intruder_velocity[rows],
+                self._acc[rows],
+                mask[rows],
+                vel[:, None, :],
+                span,
+                self._man_fast[rows],
+                self._wave.take(rows),
+            )
+            ok = ((d_s[:, 0, :] >= floor[rows]) | ~mask[rows]).all(axis=1)
+            target2[rows[ok]] = psi[rows[ok]]
         u = _wrap(target2 - psi) / obs.dt
         u = np.where(np.abs(u) < prm.deadband * cmax, 0.0, u)
         u = saturate(u, cmax)
@@ -466,6 +488,23 @@ class NearOptimal:
         return Command(turn_rate=u, conflict=conflict, side=side)
 
     # -- pieces ---------------------------------------------------------------------------
+
+    @staticmethod
+    def _goal_inside_turn(
+        obs: Observation, best: NDArray[np.int64], chi_g: FloatArray
+    ) -> NDArray[np.bool_]:
+        """Rows flying to the goal whose goal lies inside the circle of a turn toward it.
+
+        The circle of radius ``V / C`` the ownship flies turning at ``C`` toward the
+        goal bearing; a goal strictly inside it is never reached by that turn.
+        """
+        toward = np.sign(_wrap(chi_g - obs.heading))
+        radius = obs.speed / np.maximum(obs.max_turn_rate, 1e-12)
+        normal = np.stack([-np.sin(obs.heading), np.cos(obs.heading)], axis=-1)
+        centre = obs.position + (toward * radius)[:, None] * normal
+        off = obs.goal - centre
+        inside = np.einsum("ei,ei->e", off, off) < (radius * (1.0 - 1e-9)) ** 2
+        return np.asarray((best == 0) & obs.active & (toward != 0) & inside, dtype=bool)
 
     def _fit_weaves(self, dt: float) -> None:
         """Keep the last accelerations sensed and fit the manoeuvring intruders' weaves."""
