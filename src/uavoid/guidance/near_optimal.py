@@ -458,7 +458,9 @@ class NearOptimal:
         # a goal inside the circle the ownship turns on toward it cannot be reached by
         # that turn, which would circle it for ever (random-s2-0120): fly straight on
         # (where that is clear) until the goal is on or outside that circle, then turn
-        extend = self._goal_inside_turn(obs, best, chi_g)
+        # (only a goal nearer than the turn circle's diameter can be inside it)
+        near = (best == 0) & (dist_goal <= 2.0 * speed / np.maximum(cmax, 1e-12))
+        extend = self._goal_inside_turn(obs, near, chi_g) if near.any() else near
         if extend.any():
             rows = np.flatnonzero(extend)
             vel = speed[rows, None] * np.stack([np.cos(psi[rows]), np.sin(psi[rows])], -1)
@@ -491,9 +493,9 @@ class NearOptimal:
 
     @staticmethod
     def _goal_inside_turn(
-        obs: Observation, best: NDArray[np.int64], chi_g: FloatArray
+        obs: Observation, rows: NDArray[np.bool_], chi_g: FloatArray
     ) -> NDArray[np.bool_]:
-        """Rows flying to the goal whose goal lies inside the circle of a turn toward it.
+        """Which of ``rows`` (flying to the goal) have the goal inside a turn toward it.
 
         The circle of radius ``V / C`` the ownship flies turning at ``C`` toward the
         goal bearing; a goal strictly inside it is never reached by that turn.
@@ -504,7 +506,7 @@ class NearOptimal:
         centre = obs.position + (toward * radius)[:, None] * normal
         off = obs.goal - centre
         inside = np.einsum("ei,ei->e", off, off) < (radius * (1.0 - 1e-9)) ** 2
-        return np.asarray((best == 0) & obs.active & (toward != 0) & inside, dtype=bool)
+        return np.asarray(rows & obs.active & (toward != 0) & inside, dtype=bool)
 
     def _fit_weaves(self, dt: float) -> None:
         """Keep the last accelerations sensed and fit the manoeuvring intruders' weaves."""
