@@ -39,6 +39,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uavoid.conflict.turn_distance import least_distance_turn
+from uavoid.conflict.turning import turn_circle
 from uavoid.errors import InputError
 from uavoid.guidance.base import Command, Observation, register_law, saturate
 from uavoid.guidance.cone import cone_edges, hmd_straight
@@ -459,8 +460,8 @@ class NearOptimal:
         # that turn, which would circle it for ever (random-s2-0120): fly straight on
         # (where that is clear) until the goal is on or outside that circle, then turn
         # (only a goal nearer than the turn circle's diameter can be inside it)
-        near = (best == 0) & (dist_goal <= 2.0 * speed / np.maximum(cmax, 1e-12))
-        extend = self._goal_inside_turn(obs, near, chi_g) if near.any() else near
+        near = (best == 0) & obs.active & (dist_goal <= 2.0 * speed / np.maximum(cmax, 1e-12))
+        extend = near & self._goal_inside_turn(obs, chi_g) if near.any() else near
         if extend.any():
             rows = np.flatnonzero(extend)
             vel = speed[rows, None] * np.stack([np.cos(psi[rows]), np.sin(psi[rows])], -1)
@@ -492,21 +493,18 @@ class NearOptimal:
     # -- pieces ---------------------------------------------------------------------------
 
     @staticmethod
-    def _goal_inside_turn(
-        obs: Observation, rows: NDArray[np.bool_], chi_g: FloatArray
-    ) -> NDArray[np.bool_]:
-        """Which of ``rows`` (flying to the goal) have the goal inside a turn toward it.
+    def _goal_inside_turn(obs: Observation, chi_g: FloatArray) -> NDArray[np.bool_]:
+        """Where the goal lies inside the circle of a turn at ``C`` toward its bearing.
 
-        The circle of radius ``V / C`` the ownship flies turning at ``C`` toward the
-        goal bearing; a goal strictly inside it is never reached by that turn.
+        That circle (radius ``V / C``) is what the turn flies, so a goal strictly
+        inside it is never reached by it. False where the goal bearing is the heading.
         """
         toward = np.sign(_wrap(chi_g - obs.heading))
-        radius = obs.speed / np.maximum(obs.max_turn_rate, 1e-12)
-        normal = np.stack([-np.sin(obs.heading), np.cos(obs.heading)], axis=-1)
-        centre = obs.position + (toward * radius)[:, None] * normal
-        off = obs.goal - centre
+        vel = obs.speed[:, None] * np.stack([np.cos(obs.heading), np.sin(obs.heading)], -1)
+        centre, radius = turn_circle(obs.position, vel, toward * obs.speed * obs.max_turn_rate)
+        off = obs.goal - centre  # (inf where toward is 0: never inside)
         inside = np.einsum("ei,ei->e", off, off) < (radius * (1.0 - 1e-9)) ** 2
-        return np.asarray(rows & obs.active & (toward != 0) & inside, dtype=bool)
+        return np.asarray(inside, dtype=bool)
 
     def _fit_weaves(self, dt: float) -> None:
         """Keep the last accelerations sensed and fit the manoeuvring intruders' weaves."""
