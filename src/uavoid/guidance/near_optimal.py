@@ -41,6 +41,7 @@ from numpy.typing import NDArray
 from uavoid.conflict.turn_distance import least_distance_turn
 from uavoid.conflict.turning import turn_circle
 from uavoid.errors import InputError
+from uavoid.guidance import _near_optimal_kernel as _kernel
 from uavoid.guidance.base import Command, Observation, register_law, saturate
 from uavoid.guidance.cone import cone_edges, hmd_straight
 from uavoid.guidance.tangents import maneuver_paths
@@ -73,6 +74,17 @@ class _Wave(NamedTuple):
 
     def take(self, rows: NDArray[np.int64]) -> _Wave:
         return _Wave(self.omega[rows], self.amp[rows], self.phase[rows])
+
+
+class _Scratch(NamedTuple):
+    """Work arrays of the compiled step, (E,) each but ``floor`` (M,)."""
+
+    u: FloatArray
+    handled: NDArray[np.bool_]
+    tracked: NDArray[np.bool_]
+    side: NDArray[np.int8]
+    target: FloatArray
+    floor: FloatArray
 
 
 def _no_wave(shape: tuple[int, ...]) -> _Wave:
@@ -280,6 +292,11 @@ class NearOptimalParams:
         plan (and its held heading) only when it cuts this much deeper still (0.02, as a
         fraction of ``leg_ratio`` Rp), so a depth that moves with the heading flown does
         not drop and re-take the plan on alternate steps.
+    compiled : bool
+        Take the steps on which every encounter is clear (the goal bearing keeps
+        straight and static intruders away) in compiled code, where numba is
+        installed (the ``fast`` extra; True). The commands are those of the numpy
+        code; False keeps the numpy code for every step.
     """
 
     buffer_ratio: float = 5e-4
@@ -304,6 +321,7 @@ class NearOptimalParams:
     deep_margin: float = 0.02
     weave_lag_s: float = 1.5
     weave_tol: float = 1e-3
+    compiled: bool = True
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -336,6 +354,7 @@ class NearOptimal:
                     raise InputError("unknown parameter of near-optimal", field=key)
             base = NearOptimalParams(**{**base.__dict__, **overrides})
         self.params = base
+        self._compiled = bool(base.compiled) and _kernel.AVAILABLE
         self.reset(0)
 
     def reset(self, n_encounters: int) -> None:
@@ -351,6 +370,7 @@ class NearOptimal:
         self._plan_age = np.full(n_encounters, np.inf)  # s since the last full plan
         self._history = np.zeros((n_encounters, 0, 0))  # sensed accelerations, oldest first
         self._wave = _no_wave((n_encounters, 0))  # fitted weaves of manoeuvring intruders
+        self._scratch: _Scratch | None = None  # the compiled step's work arrays
 
     def command(self, obs: Observation) -> Command:
         """Turn-rate command for every encounter (see the module docstring)."""
@@ -363,20 +383,15 @@ class NearOptimal:
         speed = obs.speed
         cmax = obs.max_turn_rate
         mask = obs.intruder_mask
-        r = obs.intruder_position - p[:, None, :]  # (E, M, 2)
-        # a turn is only predicted for an intruder that moves (a / V is its turn rate)
-        vt = obs.intruder_velocity
-        moving = vt[..., 0] ** 2 + vt[..., 1] ** 2 >= _MIN_SPEED**2
-        self._acc = np.where(moving & mask, obs.intruder_acceleration, 0.0)
-        # an intruder whose sensed acceleration has changed is manoeuvring: its
-        # constant-turn prediction will be off, so it is given a wider riding radius
-        if self._acc_seen.shape == self._acc.shape:
-            changed = np.abs(self._acc - self._acc_seen) > 1e-9
-            self._manoeuvring = self._manoeuvring | (changed & obs.active[:, None])
+        if self._compiled:
+            done = self._clear_step(obs)
+            if done is not None:  # every encounter clear: the compiled step did it all
+                return done
         else:
-            self._manoeuvring = np.zeros(self._acc.shape, dtype=bool)
-        self._acc_seen = self._acc
+            self._update_state(obs)
         self._fit_weaves(obs.dt)
+        r = obs.intruder_position - p[:, None, :]  # (E, M, 2)
+        vt = obs.intruder_velocity
         # a fast one (see manoeuvre_fast_ratio) is trusted to keep its turn only briefly
         # (unless its weave is known)
         fast = vt[..., 0] ** 2 + vt[..., 1] ** 2 > (prm.manoeuvre_fast_ratio * speed[:, None]) ** 2
@@ -506,17 +521,80 @@ class NearOptimal:
         inside = np.einsum("ei,ei->e", off, off) < (radius * (1.0 - 1e-9)) ** 2
         return np.asarray(inside, dtype=bool)
 
+    def _history_length(self, dt: float) -> int:
+        """Samples of sensed acceleration the weave fit needs (0: no fit at this step)."""
+        lag = round(self.params.weave_lag_s / dt) if dt > 0.0 else 0
+        return 3 * lag + 1 if lag >= 1 else 0
+
+    def _update_state(self, obs: Observation) -> None:
+        """This step's trusted accelerations, manoeuvring flags and acceleration history."""
+        # a turn is only predicted for an intruder that moves (a / V is its turn rate)
+        vt = obs.intruder_velocity
+        moving = vt[..., 0] ** 2 + vt[..., 1] ** 2 >= _MIN_SPEED**2
+        self._acc = np.where(moving & obs.intruder_mask, obs.intruder_acceleration, 0.0)
+        # an intruder whose sensed acceleration has changed is manoeuvring: its
+        # constant-turn prediction will be off, so it is given a wider riding radius
+        if self._acc_seen.shape == self._acc.shape:
+            changed = np.abs(self._acc - self._acc_seen) > 1e-9
+            self._manoeuvring = self._manoeuvring | (changed & obs.active[:, None])
+        else:
+            self._manoeuvring = np.zeros(self._acc.shape, dtype=bool)
+        self._acc_seen = self._acc
+        length = self._history_length(obs.dt)
+        if length:
+            shape = self._acc.shape
+            if self._history.shape != (*shape, length):
+                self._history = np.full((*shape, length), np.nan)
+            self._history = np.concatenate([self._history[..., 1:], self._acc[..., None]], -1)
+
+    def _clear_step(self, obs: Observation) -> Command | None:
+        """The state update, and the whole step where every encounter is clear (compiled).
+
+        Runs :func:`uavoid.guidance._near_optimal_kernel.clear_step`; returns the
+        command where it finished every encounter, else None (the state is updated
+        and the numpy code takes the step on).
+        """
+        e, m = obs.n_encounters, obs.n_intruders
+        fresh = self._acc_seen.shape != (e, m)
+        if fresh:
+            self._acc_seen = np.zeros((e, m))
+            self._manoeuvring = np.zeros((e, m), dtype=bool)
+        if self._acc.shape != (e, m) or self._acc is self._acc_seen:
+            self._acc = np.zeros((e, m))
+        length = self._history_length(obs.dt)
+        if self._history.shape != (e, m, length):
+            self._history = np.full((e, m, length), np.nan)
+        if self._edges is None or self._edges.shape != (e, m, 4):
+            self._edges = np.full((e, m, 4), np.nan)
+        if self._scratch is None or self._scratch.u.shape != (e,) or self._scratch.floor.size < m:
+            self._scratch = _Scratch(
+                np.zeros(e), np.zeros(e, dtype=bool), np.zeros(e, dtype=bool),
+                np.zeros(e, dtype=np.int8), np.zeros(e), np.zeros(max(m, 1)),
+            )  # fmt: skip
+        w = self._scratch
+        prm = self.params
+        done = _kernel.clear_step(
+            obs.position, obs.heading, obs.speed, obs.max_turn_rate, obs.goal,
+            obs.safety_radius, obs.intruder_position, obs.intruder_velocity,
+            obs.intruder_acceleration, obs.intruder_mask, obs.active, float(obs.dt), fresh,
+            self._acc, self._acc_seen, self._manoeuvring, self._history,
+            prm.buffer_ratio, prm.buffer_m, prm.horizon_s, prm.min_horizon_s, prm.deadband,
+            prm.replan_s, w.u, w.handled, w.tracked, w.side, w.target, w.floor,
+            self._plan_k, self._plan_age, self._side, self._target, self._edges,
+        )  # fmt: skip
+        if not done:
+            return None
+        self._wave = _no_wave((e, m))
+        self._man_fast = np.zeros((e, m), dtype=bool)
+        return Command(turn_rate=w.u.copy(), conflict=w.tracked.copy(), side=w.side.copy())
+
     def _fit_weaves(self, dt: float) -> None:
-        """Keep the last accelerations sensed and fit the manoeuvring intruders' weaves."""
+        """Fit the manoeuvring intruders' weaves to the accelerations sensed lately."""
         lag = round(self.params.weave_lag_s / dt) if dt > 0.0 else 0
         shape = self._acc.shape
         self._wave = _no_wave(shape)
         if lag < 1:
             return
-        length = 3 * lag + 1
-        if self._history.shape != (*shape, length):
-            self._history = np.full((*shape, length), np.nan)
-        self._history = np.concatenate([self._history[..., 1:], self._acc[..., None]], axis=-1)
         ee, mm = np.nonzero(self._manoeuvring)
         if ee.size == 0:
             return

@@ -1,0 +1,335 @@
+"""The compiled clear step of the ``near-optimal`` law (optional: needs numba).
+
+Most steps of an encounter are clear: the goal bearing keeps every intruder
+away, and the law only tracks the goal. With straight and static intruders that
+step is a few closed forms per intruder, and in numpy it costs about a hundred
+small array operations (some 300 us for one encounter). :func:`clear_step` does
+the same arithmetic in one compiled loop: the state update every step needs (the
+trusted accelerations, the manoeuvring flags, the history of sensed
+accelerations), and, for each encounter whose masked intruders all fly straight
+or stand still and are not manoeuvring, the goal-bearing check, the tracker onto
+the goal and the law's bookkeeping. It follows ``NearOptimal.command`` operation
+by operation (same formulas in the same order, the same ``wrap``, ``sinc`` and
+saturation), so its commands are those of the numpy code; ``tests/
+test_near_optimal_kernel.py`` checks that they agree.
+
+Any encounter the step cannot finish (an intruder that turns or manoeuvres, a
+goal bearing that is not clear, a turn onto it of more than a step) is left to
+the numpy code, which then runs for the whole batch.
+
+Without numba installed (the ``fast`` extra), :data:`AVAILABLE` is False and the
+law is numpy only.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any, TypeVar, cast
+
+import numpy as np
+
+from uavoid.conflict.turning import STRAIGHT_RADIUS
+
+__all__ = ["AVAILABLE", "clear_step"]
+
+try:  # pragma: no cover - exercised by whichever of the two is installed
+    import numba
+except ImportError:  # pragma: no cover
+    numba = None  # type: ignore[assignment]
+
+AVAILABLE = numba is not None
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def _jit(func: _F) -> _F:
+    """Compiled in nopython mode (cached on disk) where numba is installed."""
+    if numba is None:  # pragma: no cover
+        return func
+    return cast(_F, numba.njit(cache=True)(func))
+
+
+_TWO_PI = 2.0 * math.pi
+_MIN_SPEED = 1e-3  # m/s: as near_optimal._MIN_SPEED
+_EPS = float(np.finfo(np.float64).eps)
+
+
+@_jit
+def _wrap(a: float) -> float:
+    # np.pi - np.mod(np.pi - a, 2 pi), with numpy's floor modulo (sign of the divisor)
+    x = math.pi - a
+    m = np.fmod(x, _TWO_PI)
+    if m != 0.0:
+        if m < 0.0:
+            m += _TWO_PI
+    else:
+        m = 0.0
+    return math.pi - m
+
+
+@_jit
+def _saturate(u: float, limit: float) -> float:
+    if not math.isfinite(u):
+        u = 0.0
+    return min(max(u, -limit), limit)
+
+
+@_jit
+def _sinc(x: float) -> float:
+    # np.sinc: y = pi x, or the float64 epsilon where that is 0; sin(y) / y
+    y = math.pi * x
+    if y == 0.0:
+        y = _EPS
+    return math.sin(y) / y
+
+
+@_jit
+def _least_straight(
+    rx: float, ry: float, wx: float, wy: float, horizon: float
+) -> float:  # cone.hmd_straight, one pair
+    ww = wx * wx + wy * wy
+    rw = rx * wx + ry * wy
+    t = -rw / ww if ww > 0.0 else 0.0
+    t = min(max(t, 0.0), horizon)
+    dx = rx + wx * t
+    dy = ry + wy * t
+    return math.sqrt(dx * dx + dy * dy)
+
+
+@_jit
+def _cone_edge(
+    rx: float, ry: float, vx: float, vy: float, speed: float, radius: float, which: int
+) -> tuple[float, bool]:  # cone.cone_edges, one pair and one of its four edges
+    d = math.sqrt(rx * rx + ry * ry)
+    los = math.atan2(ry, rx)
+    beta = math.asin(min(radius / max(d, 1e-300), 1.0))
+    ang = los + beta if which % 2 == 0 else los - beta
+    ex = math.cos(ang)
+    ey = math.sin(ang)
+    b = vx * ex + vy * ey
+    c = vx * vx + vy * vy - speed * speed
+    disc = b * b - c
+    ok = disc >= 0.0
+    root = math.sqrt(disc if ok else 0.0)
+    lam = -b + root if which < 2 else -b - root
+    return math.atan2(vy + lam * ey, vx + lam * ex), ok and lam > 0.0
+
+
+@_jit
+def _straight_clear(
+    e: int,
+    px: float,
+    py: float,
+    ipos: Any,
+    ivel: Any,
+    mask: Any,
+    floor: Any,
+    velx: float,
+    vely: float,
+    horizon: float,
+) -> bool:
+    for m in range(ipos.shape[1]):
+        if not mask[e, m]:
+            continue
+        rx = ipos[e, m, 0] - px
+        ry = ipos[e, m, 1] - py
+        d = _least_straight(rx, ry, ivel[e, m, 0] - velx, ivel[e, m, 1] - vely, horizon)
+        if not d >= floor[m]:
+            return False
+    return True
+
+
+@_jit
+def clear_step(
+    position: Any,
+    heading: Any,
+    speed: Any,
+    cmax: Any,
+    goal: Any,
+    rp: Any,
+    ipos: Any,
+    ivel: Any,
+    iacc: Any,
+    mask: Any,
+    active: Any,
+    dt: float,
+    fresh: bool,
+    acc: Any,
+    acc_seen: Any,
+    manoeuvring: Any,
+    history: Any,
+    buffer_ratio: float,
+    buffer_m: float,
+    horizon_s: float,
+    min_horizon_s: float,
+    deadband: float,
+    replan_s: float,
+    u: Any,
+    handled: Any,
+    tracked: Any,
+    out_side: Any,
+    tgt: Any,
+    floor: Any,
+    plan_k: Any,
+    plan_age: Any,
+    side: Any,
+    target: Any,
+    edges: Any,
+) -> bool:
+    n_e, n_m = iacc.shape
+    n_h = history.shape[2]
+    all_done = True
+    for e in range(n_e):
+        # -- the state update of every step (NearOptimal._update_state)
+        ok = True
+        for m in range(n_m):
+            vx = ivel[e, m, 0]
+            vy = ivel[e, m, 1]
+            moving = vx * vx + vy * vy >= _MIN_SPEED * _MIN_SPEED
+            a = iacc[e, m] if (moving and mask[e, m]) else 0.0
+            if fresh:
+                manoeuvring[e, m] = False
+            elif abs(a - acc_seen[e, m]) > 1e-9 and active[e]:
+                manoeuvring[e, m] = True
+            acc[e, m] = a
+            acc_seen[e, m] = a
+            if n_h > 0:
+                for j in range(n_h - 1):
+                    history[e, m, j] = history[e, m, j + 1]
+                history[e, m, n_h - 1] = a
+            if mask[e, m] and (a != 0.0 or manoeuvring[e, m]):
+                ok = False
+        if not ok:
+            handled[e] = False
+            all_done = False
+            continue
+        # -- the goal bearing (NearOptimal.command, the first branch)
+        px = position[e, 0]
+        py = position[e, 1]
+        psi = heading[e]
+        v = speed[e]
+        c = cmax[e]
+        ride = rp[e] * (1.0 + buffer_ratio) + buffer_m
+        hold = 0.5 * (rp[e] + ride)
+        for m in range(n_m):
+            rx = ipos[e, m, 0] - px
+            ry = ipos[e, m, 1] - py
+            dist = math.sqrt(rx * rx + ry * ry)
+            floor[m] = min(hold, dist) * (1.0 - 1e-9) - 1e-6
+        tx = goal[e, 0] - px
+        ty = goal[e, 1] - py
+        dist_goal = math.sqrt(tx * tx + ty * ty)
+        chi_g = math.atan2(ty, tx)
+        horizon_g = min(dist_goal / max(v, 1e-9), horizon_s)
+        clear = _straight_clear(
+            e, px, py, ipos, ivel, mask, floor, v * math.cos(chi_g), v * math.sin(chi_g), horizon_g
+        )
+        if not clear:
+            # between full plans, the committed edge of a straight or static intruder is
+            # only tracked (NearOptimal._track); it must still exist, be (nearly) reached
+            # and be clear of every intruder until its own is passed
+            k = plan_k[e]
+            if not (active[e] and replan_s > 0.0 and k > 0 and plan_age[e] < replan_s):
+                handled[e] = False
+                all_done = False
+                continue
+            j = (k - 1) // 4
+            which = (k - 1) % 4
+            rx = ipos[e, j, 0] - px
+            ry = ipos[e, j, 1] - py
+            vx = ivel[e, j, 0]
+            vy = ivel[e, j, 1]
+            ride_j = ride  # (no manoeuvring intruder here)
+            edge, exists = _cone_edge(rx, ry, vx, vy, v, ride_j, which)
+            ok = exists and abs(_wrap(edge - psi)) <= 2.0 * c * dt
+            if ok:
+                velx = v * math.cos(edge)
+                vely = v * math.sin(edge)
+                wx = vx - velx
+                wy = vy - vely
+                ww = wx * wx + wy * wy
+                t_star = max(-(rx * wx + ry * wy) / ww if ww > 0.0 else 0.0, 0.0)
+                ok = _straight_clear(
+                    e, px, py, ipos, ivel, mask, floor, velx, vely, min(t_star, horizon_s)
+                )
+            if not ok:
+                handled[e] = False
+                all_done = False
+                continue
+            # the edge's rate of turn: where it will be seen from after one step
+            edge2, _ = _cone_edge(rx + wx * dt, ry + wy * dt, vx, vy, v, ride_j, which)
+            uu = _wrap(edge + _wrap(edge2 - edge) - psi) / dt
+            if abs(uu) < deadband * c:
+                uu = 0.0
+            u[e] = _saturate(uu, c)
+            handled[e] = True
+            tracked[e] = True
+            tgt[e] = edge  # (the law's state changes below, once every encounter is done)
+            continue
+        if active[e] and abs(_wrap(chi_g - psi)) > c * dt:
+            handled[e] = False  # the turn onto the goal bearing is checked in numpy
+            all_done = False
+            continue
+        # -- the tracker onto the goal
+        u0 = _saturate(_wrap(chi_g - psi) / dt, c)
+        half = 0.5 * u0 * dt
+        step = v * dt * _sinc(half / math.pi)
+        p2x = px + step * math.cos(psi + half)
+        p2y = py + step * math.sin(psi + half)
+        target2 = math.atan2(goal[e, 1] - p2y, goal[e, 0] - p2x)
+        if dist_goal < 5.0 * v * dt and abs(_wrap(chi_g - psi)) < 0.05:
+            target2 = psi
+        if active[e] and dist_goal <= 2.0 * v / max(c, 1e-12):
+            # the goal inside the turn circle toward it (NearOptimal._goal_inside_turn)
+            w = _wrap(chi_g - psi)
+            toward = 1.0 if w > 0.0 else (-1.0 if w < 0.0 else 0.0)
+            vx = v * math.cos(psi)
+            vy = v * math.sin(psi)
+            s = math.sqrt(vx * vx + vy * vy)
+            rate = toward * v * c / s if s > 0.0 else 0.0
+            if abs(rate) * STRAIGHT_RADIUS <= s or not math.isfinite(rate):
+                rate = 0.0
+            if rate != 0.0:
+                inv = 1.0 / rate
+                ox = goal[e, 0] - (px - inv * vy)
+                oy = goal[e, 1] - (py + inv * vx)
+                radius = s * abs(inv) * (1.0 - 1e-9)
+                if ox * ox + oy * oy < radius * radius and _straight_clear(
+                    e, px, py, ipos, ivel, mask, floor, vx, vy, min_horizon_s
+                ):
+                    target2 = psi
+        uu = _wrap(target2 - psi) / dt
+        if abs(uu) < deadband * c:
+            uu = 0.0
+        u[e] = _saturate(uu, c)
+        handled[e] = True
+        tracked[e] = False
+    if all_done:  # the law's bookkeeping (NearOptimal.command, its end)
+        for e in range(n_e):
+            if tracked[e]:
+                plan_age[e] += dt  # the plan and the side are kept
+                target[e] = tgt[e]
+                out_side[e] = side[e]
+                continue
+            if active[e]:
+                plan_k[e] = 0
+                plan_age[e] += dt
+                side[e] = 0
+            target[e] = math.nan
+            edges[e, :, :] = math.nan
+            out_side[e] = 0
+    return all_done
+
+
+def warm_up() -> None:
+    """Compile :func:`clear_step` now (a few seconds the first time; cached on disk)."""
+    e, m = 1, 1
+    f, b = np.zeros, np.ones
+    ownship = (f((e, 2)), f(e), b(e), b(e), b((e, 2)), b(e))
+    intruders = (f((e, m, 2)), f((e, m, 2)), f((e, m)), b((e, m), dtype=bool), b(e, dtype=bool))
+    state = (f((e, m)), f((e, m)), f((e, m), dtype=bool), f((e, m, 4)))
+    params = (0.0, 0.0, 1.0, 1.0, 0.0, 1.0)
+    work = (f(e), f(e, dtype=bool), f(e, dtype=bool), f(e, dtype=np.int8), f(e), f(m))
+    plan = (f(e, dtype=np.int64), f(e), f(e, dtype=np.int8), f(e), f((e, m, 4)))
+    clear_step(*ownship, *intruders, 0.1, True, *state, *params, *work, *plan)
