@@ -41,6 +41,8 @@ import time  # noqa: E402
 from collections.abc import Callable  # noqa: E402
 from typing import Any  # noqa: E402
 
+import numpy as np  # noqa: E402
+
 from uavoid import __version__  # noqa: E402
 from uavoid.campaign import CampaignEvent, CampaignResult, run_campaign  # noqa: E402
 from uavoid.io.scenario_file import load_scenario  # noqa: E402
@@ -179,6 +181,9 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
             res = simulate(sc, law, record=False)
             value = res.decision_time_step_median_us
             _row(label, f"{value:.1f} us per step (median)", name, value)
+            per_step = res.step_law_time_ns[res.step_active > 0] * 1e-3
+            p90, top = np.percentile(per_step, 90), per_step.max()
+            print(f"    {'':<44} (90th percentile {p90:,.1f} us, max {top:,.1f} us)")
         _say(f"{law}: batch of {batch_n:,} encounters, {batch_steps} steps ...")
         t0 = time.perf_counter()
         res = simulate(batch, law, record=False, max_time=batch_steps * batch[0].dt)
