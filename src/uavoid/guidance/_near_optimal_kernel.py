@@ -1,21 +1,23 @@
-"""The compiled clear step of the ``near-optimal`` law (optional: needs numba).
+"""The compiled clear and tracking steps of the ``near-optimal`` law (optional: numba).
 
-Most steps of an encounter are clear: the goal bearing keeps every intruder
-away, and the law only tracks the goal. With straight and static intruders that
-step is a few closed forms per intruder, and in numpy it costs about a hundred
-small array operations (some 300 us for one encounter). :func:`clear_step` does
-the same arithmetic in one compiled loop: the state update every step needs (the
-trusted accelerations, the manoeuvring flags, the history of sensed
-accelerations), and, for each encounter whose masked intruders all fly straight
-or stand still and are not manoeuvring, the goal-bearing check, the tracker onto
-the goal and the law's bookkeeping. It follows ``NearOptimal.command`` operation
+Most steps of an encounter need no plan: the goal bearing keeps every intruder
+away, or the committed edge of an intruder is only tracked between full plans.
+With straight and static intruders such a step is a few closed forms per
+intruder, and in numpy it costs about a hundred small array operations (some 300
+to 600 us for one encounter). :func:`clear_step` does the same arithmetic in one
+compiled loop: the state update every step needs (the trusted accelerations, the
+manoeuvring flags, the history of sensed accelerations), and, for each encounter
+whose masked intruders all fly straight or stand still and are not manoeuvring,
+the goal-bearing check, the tracker onto the goal or the tracked edge, and the
+law's bookkeeping. It follows ``NearOptimal.command`` operation
 by operation (same formulas in the same order, the same ``wrap``, ``sinc`` and
 saturation), so its commands are those of the numpy code; ``tests/
 test_near_optimal_kernel.py`` checks that they agree.
 
 Any encounter the step cannot finish (an intruder that turns or manoeuvres, a
-goal bearing that is not clear, a turn onto it of more than a step) is left to
-the numpy code, which then runs for the whole batch.
+goal bearing that is not clear and no edge to track, a turn onto the goal
+bearing of more than a step) is left to the numpy code, which then takes the
+step for the whole batch.
 
 Without numba installed (the ``fast`` extra), :data:`AVAILABLE` is False and the
 law is numpy only.
@@ -23,31 +25,42 @@ law is numpy only.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from collections.abc import Callable
-from typing import Any, TypeVar, cast
+from typing import Any
 
 import numpy as np
 
 from uavoid.conflict.turning import STRAIGHT_RADIUS
 
-__all__ = ["AVAILABLE", "clear_step"]
+__all__ = ["AVAILABLE", "clear_step", "compiled_clear_step"]
 
-try:  # pragma: no cover - exercised by whichever of the two is installed
-    import numba
-except ImportError:  # pragma: no cover
-    numba = None  # type: ignore[assignment]
-
-AVAILABLE = numba is not None
-
-_F = TypeVar("_F", bound=Callable[..., Any])
+# numba takes about half a second to import, so it is imported (and the step compiled,
+# or loaded from numba's cache on disk) only when a law first asks for the step
+AVAILABLE = importlib.util.find_spec("numba") is not None
+_HELPERS = ("_wrap", "_saturate", "_sinc", "_least_straight", "_cone_edge", "_straight_clear")
+_compiled: Callable[..., bool] | None = None
 
 
-def _jit(func: _F) -> _F:
-    """Compiled in nopython mode (cached on disk) where numba is installed."""
-    if numba is None:  # pragma: no cover
-        return func
-    return cast(_F, numba.njit(cache=True)(func))
+def compiled_clear_step() -> Callable[..., bool]:
+    """:func:`clear_step` compiled by numba (in nopython mode, cached on disk).
+
+    The first call imports numba and compiles the step (a few seconds) or loads it
+    from the cache (a fraction of a second); later calls return it at once.
+    Raises ImportError without numba.
+    """
+    global _compiled
+    if _compiled is None:
+        import numba
+
+        space = globals()
+        for name in _HELPERS:  # the step calls them by their global names
+            space[name] = numba.njit(cache=True)(space[name])
+        step = numba.njit(cache=True)(clear_step)
+        _warm_up(step)
+        _compiled = step
+    return _compiled
 
 
 _TWO_PI = 2.0 * math.pi
@@ -55,7 +68,6 @@ _MIN_SPEED = 1e-3  # m/s: as near_optimal._MIN_SPEED
 _EPS = float(np.finfo(np.float64).eps)
 
 
-@_jit
 def _wrap(a: float) -> float:
     # np.pi - np.mod(np.pi - a, 2 pi), with numpy's floor modulo (sign of the divisor)
     x = math.pi - a
@@ -68,14 +80,12 @@ def _wrap(a: float) -> float:
     return math.pi - m
 
 
-@_jit
 def _saturate(u: float, limit: float) -> float:
     if not math.isfinite(u):
         u = 0.0
     return min(max(u, -limit), limit)
 
 
-@_jit
 def _sinc(x: float) -> float:
     # np.sinc: y = pi x, or the float64 epsilon where that is 0; sin(y) / y
     y = math.pi * x
@@ -84,7 +94,6 @@ def _sinc(x: float) -> float:
     return math.sin(y) / y
 
 
-@_jit
 def _least_straight(
     rx: float, ry: float, wx: float, wy: float, horizon: float
 ) -> float:  # cone.hmd_straight, one pair
@@ -97,7 +106,6 @@ def _least_straight(
     return math.sqrt(dx * dx + dy * dy)
 
 
-@_jit
 def _cone_edge(
     rx: float, ry: float, vx: float, vy: float, speed: float, radius: float, which: int
 ) -> tuple[float, bool]:  # cone.cone_edges, one pair and one of its four edges
@@ -116,7 +124,6 @@ def _cone_edge(
     return math.atan2(vy + lam * ey, vx + lam * ex), ok and lam > 0.0
 
 
-@_jit
 def _straight_clear(
     e: int,
     px: float,
@@ -140,7 +147,6 @@ def _straight_clear(
     return True
 
 
-@_jit
 def clear_step(
     position: Any,
     heading: Any,
@@ -322,14 +328,21 @@ def clear_step(
     return all_done
 
 
-def warm_up() -> None:
-    """Compile :func:`clear_step` now (a few seconds the first time; cached on disk)."""
+def _warm_up(step: Callable[..., bool]) -> None:
+    """Call ``step`` on a one-encounter batch, so that it is compiled for the usual types.
+
+    The observation's arrays come both writeable and read-only (the simulator's
+    are read-only), each a type of its own to numba.
+    """
     e, m = 1, 1
     f, b = np.zeros, np.ones
-    ownship = (f((e, 2)), f(e), b(e), b(e), b((e, 2)), b(e))
-    intruders = (f((e, m, 2)), f((e, m, 2)), f((e, m)), b((e, m), dtype=bool), b(e, dtype=bool))
     state = (f((e, m)), f((e, m)), f((e, m), dtype=bool), f((e, m, 4)))
     params = (0.0, 0.0, 1.0, 1.0, 0.0, 1.0)
     work = (f(e), f(e, dtype=bool), f(e, dtype=bool), f(e, dtype=np.int8), f(e), f(m))
     plan = (f(e, dtype=np.int64), f(e), f(e, dtype=np.int8), f(e), f((e, m, 4)))
-    clear_step(*ownship, *intruders, 0.1, True, *state, *params, *work, *plan)
+    for writeable in (True, False):
+        ownship = (f((e, 2)), f(e), b(e), b(e), b((e, 2)), b(e))
+        intruders = (f((e, m, 2)), f((e, m, 2)), f((e, m)), b((e, m), bool), b(e, bool))
+        for a in (*ownship, *intruders):
+            a.flags.writeable = writeable
+        step(*ownship, *intruders, 0.1, True, *state, *params, *work, *plan)

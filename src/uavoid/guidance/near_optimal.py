@@ -355,6 +355,8 @@ class NearOptimal:
             base = NearOptimalParams(**{**base.__dict__, **overrides})
         self.params = base
         self._compiled = bool(base.compiled) and _kernel.AVAILABLE
+        # (imports numba and loads the compiled step now, not inside a timed step)
+        self._step = _kernel.compiled_clear_step() if self._compiled else None
         self.reset(0)
 
     def reset(self, n_encounters: int) -> None:
@@ -573,7 +575,8 @@ class NearOptimal:
             )  # fmt: skip
         w = self._scratch
         prm = self.params
-        done = _kernel.clear_step(
+        assert self._step is not None
+        done = self._step(
             obs.position, obs.heading, obs.speed, obs.max_turn_rate, obs.goal,
             obs.safety_radius, obs.intruder_position, obs.intruder_velocity,
             obs.intruder_acceleration, obs.intruder_mask, obs.active, float(obs.dt), fresh,
