@@ -46,6 +46,10 @@ _compiled: Callable[..., bool] | None = None
 def compiled_clear_step() -> Callable[..., bool]:
     """:func:`clear_step` compiled by numba (in nopython mode, cached on disk).
 
+    Compiled with numpy's error model, as the numpy code runs: a division by zero
+    gives an infinity or NaN (which the saturation turns into a finite command), not
+    an exception.
+
     The first call imports numba and compiles the step (a few seconds) or loads it
     from the cache (a fraction of a second); later calls return it at once.
     Raises ImportError without numba.
@@ -56,8 +60,8 @@ def compiled_clear_step() -> Callable[..., bool]:
 
         space = globals()
         for name in _HELPERS:  # the step calls them by their global names
-            space[name] = numba.njit(cache=True)(space[name])
-        step = numba.njit(cache=True)(clear_step)
+            space[name] = numba.njit(cache=True, error_model="numpy")(space[name])
+        step = numba.njit(cache=True, error_model="numpy")(clear_step)
         _warm_up(step)
         _compiled = step
     return _compiled
