@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -34,6 +36,20 @@ def _assert_same(fast: object, slow: object) -> None:
 def test_the_compiled_law_is_in_use() -> None:
     assert NearOptimal()._compiled
     assert not NearOptimal(compiled=False)._compiled
+
+
+def test_a_numba_that_cannot_be_imported_leaves_the_numpy_law(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(kernel, "_compiled", None)
+    monkeypatch.setattr(kernel, "AVAILABLE", True)
+    monkeypatch.setitem(sys.modules, "numba", None)  # import numba raises ImportError
+    with pytest.warns(UserWarning, match="numba cannot be imported"):
+        law = NearOptimal()
+    assert not law._compiled
+    assert not kernel.AVAILABLE
+    obs = _one_observation(0.0, (20_000.0, 0.0), [(5_000.0, 300.0, 0.0, 0.0, False)])
+    assert np.isfinite(law.command(obs).turn_rate).all()
 
 
 @pytest.mark.parametrize("name", ["paper-crossing", "paper-head-on", "paper-static-multi"])
@@ -73,10 +89,21 @@ _vel = st.floats(-150.0, 150.0, allow_nan=False)
 def test_one_step_of_straight_intruders_is_the_same(
     heading: float, goal: tuple[float, float], intruders: list[tuple[float, ...]]
 ) -> None:
+    obs = _one_observation(heading, goal, intruders)
+    a = NearOptimal(compiled=True).command(obs)
+    b = NearOptimal(compiled=False).command(obs)
+    assert np.array_equal(a.turn_rate, b.turn_rate)
+    assert np.array_equal(a.side, b.side)
+    assert np.array_equal(a.conflict, b.conflict)
+
+
+def _one_observation(
+    heading: float, goal: tuple[float, float], intruders: list[tuple[float, ...]]
+) -> Observation:
     m = len(intruders)
     pos = np.array([[[x, y] for x, y, *_ in intruders]])
     vel = np.array([[[vx, vy] if moving else [0.0, 0.0] for *_, vx, vy, moving in intruders]])
-    obs = Observation(
+    return Observation(
         t=0.0,
         dt=0.1,
         position=np.zeros((1, 2)),
@@ -91,8 +118,3 @@ def test_one_step_of_straight_intruders_is_the_same(
         intruder_mask=np.ones((1, m), dtype=bool),
         active=np.array([True]),
     )
-    a = NearOptimal(compiled=True).command(obs)
-    b = NearOptimal(compiled=False).command(obs)
-    assert np.array_equal(a.turn_rate, b.turn_rate)
-    assert np.array_equal(a.side, b.side)
-    assert np.array_equal(a.conflict, b.conflict)

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import warnings
 from collections.abc import Callable
 from typing import Any
 
@@ -43,21 +44,27 @@ _HELPERS = ("_wrap", "_saturate", "_sinc", "_least_straight", "_cone_edge", "_st
 _compiled: Callable[..., bool] | None = None
 
 
-def compiled_clear_step() -> Callable[..., bool]:
-    """:func:`clear_step` compiled by numba (in nopython mode, cached on disk).
+def compiled_clear_step() -> Callable[..., bool] | None:
+    """:func:`clear_step` compiled by numba (in nopython mode, cached on disk), or None.
 
     Compiled with numpy's error model, as the numpy code runs: a division by zero
     gives an infinity or NaN (which the saturation turns into a finite command), not
-    an exception.
-
-    The first call imports numba and compiles the step (a few seconds) or loads it
-    from the cache (a fraction of a second); later calls return it at once.
-    Raises ImportError without numba.
+    an exception. The first call imports numba and compiles the step (a few
+    seconds) or loads it from the cache (a fraction of a second); later calls
+    return it at once. None, with a warning the first time, where numba is not
+    installed or cannot be imported (one built for another numpy, say).
     """
-    global _compiled
-    if _compiled is None:
-        import numba
-
+    global _compiled, AVAILABLE
+    if _compiled is None and AVAILABLE:
+        try:
+            import numba
+        except ImportError as err:  # pragma: no cover - numba present but broken
+            AVAILABLE = False
+            warnings.warn(
+                f"numba cannot be imported ({err}); near-optimal runs its numpy code",
+                stacklevel=2,
+            )
+            return None
         space = globals()
         for name in _HELPERS:  # the step calls them by their global names
             space[name] = numba.njit(cache=True, error_model="numpy")(space[name])

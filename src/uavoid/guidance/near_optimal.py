@@ -293,10 +293,11 @@ class NearOptimalParams:
         fraction of ``leg_ratio`` Rp), so a depth that moves with the heading flown does
         not drop and re-take the plan on alternate steps.
     compiled : bool
-        Take the steps on which every encounter is clear (the goal bearing keeps
-        straight and static intruders away) in compiled code, where numba is
-        installed (the ``fast`` extra; True). The commands are those of the numpy
-        code; False keeps the numpy code for every step.
+        Take the steps on which every encounter's intruders fly straight or stand
+        still and the goal bearing is clear, or the committed edge is only tracked,
+        in compiled code, where numba is installed (the ``fast`` extra; True). The
+        commands are those of the numpy code; False keeps the numpy code for every
+        step.
     """
 
     buffer_ratio: float = 5e-4
@@ -354,9 +355,9 @@ class NearOptimal:
                     raise InputError("unknown parameter of near-optimal", field=key)
             base = NearOptimalParams(**{**base.__dict__, **overrides})
         self.params = base
-        self._compiled = bool(base.compiled) and _kernel.AVAILABLE
         # (imports numba and loads the compiled step now, not inside a timed step)
-        self._step = _kernel.compiled_clear_step() if self._compiled else None
+        self._step = _kernel.compiled_clear_step() if base.compiled else None
+        self._compiled = self._step is not None
         self.reset(0)
 
     def reset(self, n_encounters: int) -> None:
@@ -387,7 +388,7 @@ class NearOptimal:
         mask = obs.intruder_mask
         if self._compiled:
             done = self._clear_step(obs)
-            if done is not None:  # every encounter clear: the compiled step did it all
+            if done is not None:  # every encounter clear or tracked: the compiled step did it
                 return done
         else:
             self._update_state(obs)
