@@ -35,7 +35,7 @@ import numpy as np
 
 from uavoid.conflict.turning import STRAIGHT_RADIUS
 
-__all__ = ["AVAILABLE", "clear_step", "compiled_clear_step"]
+__all__ = ["AVAILABLE", "MIN_SPEED", "clear_step", "compiled_clear_step"]
 
 # numba takes about half a second to import, so it is imported (and the step compiled,
 # or loaded from numba's cache on disk) only when a law first asks for the step
@@ -51,8 +51,8 @@ def compiled_clear_step() -> Callable[..., bool] | None:
     gives an infinity or NaN (which the saturation turns into a finite command), not
     an exception. The first call imports numba and compiles the step (a few
     seconds) or loads it from the cache (a fraction of a second); later calls
-    return it at once. None, with a warning the first time, where numba is not
-    installed or cannot be imported (one built for another numpy, say).
+    return it at once. None where numba is not installed, and (with a warning)
+    where it is installed but cannot be imported (one built for another numpy, say).
     """
     global _compiled, AVAILABLE
     if _compiled is None and AVAILABLE:
@@ -75,7 +75,8 @@ def compiled_clear_step() -> Callable[..., bool] | None:
 
 
 _TWO_PI = 2.0 * math.pi
-_MIN_SPEED = 1e-3  # m/s: as near_optimal._MIN_SPEED
+MIN_SPEED = 1e-3
+"""m/s: a slower intruder is taken as static (by the compiled step and the numpy code)."""
 _EPS = float(np.finfo(np.float64).eps)
 
 
@@ -203,7 +204,7 @@ def clear_step(
         for m in range(n_m):
             vx = ivel[e, m, 0]
             vy = ivel[e, m, 1]
-            moving = vx * vx + vy * vy >= _MIN_SPEED * _MIN_SPEED
+            moving = vx * vx + vy * vy >= MIN_SPEED * MIN_SPEED
             a = iacc[e, m] if (moving and mask[e, m]) else 0.0
             if fresh:
                 manoeuvring[e, m] = False

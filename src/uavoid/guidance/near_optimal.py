@@ -54,7 +54,7 @@ FloatArray = NDArray[np.float64]
 
 _TWO_PI = 2.0 * np.pi
 _FAN = 24  # headings tried by the recovery
-_MIN_SPEED = 1e-3  # m/s: slower intruders are taken as static
+_MIN_SPEED = _kernel.MIN_SPEED  # m/s: slower intruders are taken as static
 _ARC_SAMPLES = 12  # intervals of a turn checked against the intruders
 _EDGE_TOL_M = 0.05  # a turning intruder's refined edge clears the riding radius by at most this
 # s after a moving intruder's closest approach at which leaving its edge for the goal is tried
@@ -414,6 +414,8 @@ class NearOptimal:
         chi_g = np.arctan2(to_goal[:, 1], to_goal[:, 0])
 
         # the goal bearing first: where it is clear, fly it (the paper's first branch)
+        # (this branch, _track for straight and static intruders, the tracker and the
+        # bookkeeping below are mirrored in _near_optimal_kernel.clear_step: change both)
         vel_g = speed[:, None] * np.stack([np.cos(chi_g), np.sin(chi_g)], axis=-1)
         horizon_g = np.minimum(dist_goal / np.maximum(speed, 1e-9), prm.horizon_s)
         d_g, _ = self._least_distance(
@@ -530,7 +532,10 @@ class NearOptimal:
         return 3 * lag + 1 if lag >= 1 else 0
 
     def _update_state(self, obs: Observation) -> None:
-        """This step's trusted accelerations, manoeuvring flags and acceleration history."""
+        """This step's trusted accelerations, manoeuvring flags and acceleration history.
+
+        Mirrored in :func:`uavoid.guidance._near_optimal_kernel.clear_step`.
+        """
         # a turn is only predicted for an intruder that moves (a / V is its turn rate)
         vt = obs.intruder_velocity
         moving = vt[..., 0] ** 2 + vt[..., 1] ** 2 >= _MIN_SPEED**2
