@@ -40,7 +40,10 @@ __all__ = ["AVAILABLE", "MIN_SPEED", "clear_step", "compiled_clear_step"]
 # numba takes about half a second to import, so it is imported (and the step compiled,
 # or loaded from numba's cache on disk) only when a law first asks for the step
 AVAILABLE = importlib.util.find_spec("numba") is not None
-_HELPERS = ("_wrap", "_saturate", "_sinc", "_least_straight", "_cone_edge", "_straight_clear")
+_HELPERS = (
+    "_wrap", "_saturate", "_sinc", "_least_straight", "_cone_edge", "_straight_clear",
+    "_goal_target",
+)  # fmt: skip
 _compiled: Callable[..., bool] | None = None
 
 
@@ -159,6 +162,55 @@ def _straight_clear(
     return True
 
 
+def _goal_target(
+    e: int,
+    px: float,
+    py: float,
+    psi: float,
+    v: float,
+    c: float,
+    dt: float,
+    goal: Any,
+    chi_g: float,
+    dist_goal: float,
+    active: bool,
+    ipos: Any,
+    ivel: Any,
+    mask: Any,
+    floor: Any,
+    min_horizon_s: float,
+) -> float:
+    """The tracker's heading at the end of the step, flying to the goal (as the numpy code)."""
+    u0 = _saturate(_wrap(chi_g - psi) / dt, c)
+    half = 0.5 * u0 * dt
+    step = v * dt * _sinc(half / math.pi)
+    p2x = px + step * math.cos(psi + half)
+    p2y = py + step * math.sin(psi + half)
+    target2 = math.atan2(goal[e, 1] - p2y, goal[e, 0] - p2x)
+    if dist_goal < 5.0 * v * dt and abs(_wrap(chi_g - psi)) < 0.05:
+        target2 = psi
+    if active and dist_goal <= 2.0 * v / max(c, 1e-12):
+        # the goal inside the turn circle toward it (NearOptimal._goal_inside_turn)
+        w = _wrap(chi_g - psi)
+        toward = 1.0 if w > 0.0 else (-1.0 if w < 0.0 else 0.0)
+        vx = v * math.cos(psi)
+        vy = v * math.sin(psi)
+        s = math.sqrt(vx * vx + vy * vy)
+        rate = toward * v * c / s if s > 0.0 else 0.0
+        if abs(rate) * STRAIGHT_RADIUS <= s or not math.isfinite(rate):
+            rate = 0.0
+        if rate != 0.0:
+            inv = 1.0 / rate
+            ox = goal[e, 0] - (px - inv * vy)
+            oy = goal[e, 1] - (py + inv * vx)
+            radius = s * abs(inv) * (1.0 - 1e-9)
+            if ox * ox + oy * oy < radius * radius and _straight_clear(
+                e, px, py, ipos, ivel, mask, floor, vx, vy, min_horizon_s
+            ):
+                target2 = psi
+    return target2
+
+
 def clear_step(
     position: Any,
     heading: Any,
@@ -184,7 +236,6 @@ def clear_step(
     deadband: float,
     replan_s: float,
     u: Any,
-    handled: Any,
     tracked: Any,
     out_side: Any,
     tgt: Any,
@@ -199,16 +250,15 @@ def clear_step(
     n_h = history.shape[2]
     all_done = True
     for e in range(n_e):
-        # -- the state update of every step (NearOptimal._update_state)
-        ok = True
+        # -- the state update of every step (NearOptimal._update_state); the rest only
+        # while every encounter so far was finished here (else numpy takes the step)
+        ok = all_done
         for m in range(n_m):
             vx = ivel[e, m, 0]
             vy = ivel[e, m, 1]
             moving = vx * vx + vy * vy >= MIN_SPEED * MIN_SPEED
             a = iacc[e, m] if (moving and mask[e, m]) else 0.0
-            if fresh:
-                manoeuvring[e, m] = False
-            elif abs(a - acc_seen[e, m]) > 1e-9 and active[e]:
+            if not fresh and abs(a - acc_seen[e, m]) > 1e-9 and active[e]:
                 manoeuvring[e, m] = True
             acc[e, m] = a
             acc_seen[e, m] = a
@@ -219,7 +269,6 @@ def clear_step(
             if mask[e, m] and (a != 0.0 or manoeuvring[e, m]):
                 ok = False
         if not ok:
-            handled[e] = False
             all_done = False
             continue
         # -- the goal bearing (NearOptimal.command, the first branch)
@@ -249,7 +298,6 @@ def clear_step(
             # and be clear of every intruder until its own is passed
             k = plan_k[e]
             if not (active[e] and replan_s > 0.0 and k > 0 and plan_age[e] < replan_s):
-                handled[e] = False
                 all_done = False
                 continue
             j = (k - 1) // 4
@@ -258,71 +306,39 @@ def clear_step(
             ry = ipos[e, j, 1] - py
             vx = ivel[e, j, 0]
             vy = ivel[e, j, 1]
-            ride_j = ride  # (no manoeuvring intruder here)
-            edge, exists = _cone_edge(rx, ry, vx, vy, v, ride_j, which)
-            ok = exists and abs(_wrap(edge - psi)) <= 2.0 * c * dt
-            if ok:
-                velx = v * math.cos(edge)
-                vely = v * math.sin(edge)
-                wx = vx - velx
-                wy = vy - vely
-                ww = wx * wx + wy * wy
-                t_star = max(-(rx * wx + ry * wy) / ww if ww > 0.0 else 0.0, 0.0)
-                ok = _straight_clear(
-                    e, px, py, ipos, ivel, mask, floor, velx, vely, min(t_star, horizon_s)
-                )
-            if not ok:
-                handled[e] = False
+            edge, exists = _cone_edge(rx, ry, vx, vy, v, ride, which)  # (none manoeuvres)
+            if not (exists and abs(_wrap(edge - psi)) <= 2.0 * c * dt):
+                all_done = False
+                continue
+            velx = v * math.cos(edge)
+            vely = v * math.sin(edge)
+            wx = vx - velx
+            wy = vy - vely
+            ww = wx * wx + wy * wy
+            t_star = max(-(rx * wx + ry * wy) / ww if ww > 0.0 else 0.0, 0.0)
+            if not _straight_clear(
+                e, px, py, ipos, ivel, mask, floor, velx, vely, min(t_star, horizon_s)
+            ):
                 all_done = False
                 continue
             # the edge's rate of turn: where it will be seen from after one step
-            edge2, _ = _cone_edge(rx + wx * dt, ry + wy * dt, vx, vy, v, ride_j, which)
-            uu = _wrap(edge + _wrap(edge2 - edge) - psi) / dt
-            if abs(uu) < deadband * c:
-                uu = 0.0
-            u[e] = _saturate(uu, c)
-            handled[e] = True
+            edge2, _ = _cone_edge(rx + wx * dt, ry + wy * dt, vx, vy, v, ride, which)
+            target2 = edge + _wrap(edge2 - edge)
             tracked[e] = True
             tgt[e] = edge  # (the law's state changes below, once every encounter is done)
+        elif active[e] and abs(_wrap(chi_g - psi)) > c * dt:
+            all_done = False  # the turn onto the goal bearing is checked in numpy
             continue
-        if active[e] and abs(_wrap(chi_g - psi)) > c * dt:
-            handled[e] = False  # the turn onto the goal bearing is checked in numpy
-            all_done = False
-            continue
-        # -- the tracker onto the goal
-        u0 = _saturate(_wrap(chi_g - psi) / dt, c)
-        half = 0.5 * u0 * dt
-        step = v * dt * _sinc(half / math.pi)
-        p2x = px + step * math.cos(psi + half)
-        p2y = py + step * math.sin(psi + half)
-        target2 = math.atan2(goal[e, 1] - p2y, goal[e, 0] - p2x)
-        if dist_goal < 5.0 * v * dt and abs(_wrap(chi_g - psi)) < 0.05:
-            target2 = psi
-        if active[e] and dist_goal <= 2.0 * v / max(c, 1e-12):
-            # the goal inside the turn circle toward it (NearOptimal._goal_inside_turn)
-            w = _wrap(chi_g - psi)
-            toward = 1.0 if w > 0.0 else (-1.0 if w < 0.0 else 0.0)
-            vx = v * math.cos(psi)
-            vy = v * math.sin(psi)
-            s = math.sqrt(vx * vx + vy * vy)
-            rate = toward * v * c / s if s > 0.0 else 0.0
-            if abs(rate) * STRAIGHT_RADIUS <= s or not math.isfinite(rate):
-                rate = 0.0
-            if rate != 0.0:
-                inv = 1.0 / rate
-                ox = goal[e, 0] - (px - inv * vy)
-                oy = goal[e, 1] - (py + inv * vx)
-                radius = s * abs(inv) * (1.0 - 1e-9)
-                if ox * ox + oy * oy < radius * radius and _straight_clear(
-                    e, px, py, ipos, ivel, mask, floor, vx, vy, min_horizon_s
-                ):
-                    target2 = psi
+        else:
+            target2 = _goal_target(
+                e, px, py, psi, v, c, dt, goal, chi_g, dist_goal, active[e], ipos, ivel, mask,
+                floor, min_horizon_s,
+            )  # fmt: skip
+            tracked[e] = False
         uu = _wrap(target2 - psi) / dt
         if abs(uu) < deadband * c:
             uu = 0.0
         u[e] = _saturate(uu, c)
-        handled[e] = True
-        tracked[e] = False
     if all_done:  # the law's bookkeeping (NearOptimal.command, its end)
         for e in range(n_e):
             if tracked[e]:
@@ -350,7 +366,7 @@ def _warm_up(step: Callable[..., bool]) -> None:
     f, b = np.zeros, np.ones
     state = (f((e, m)), f((e, m)), f((e, m), dtype=bool), f((e, m, 4)))
     params = (0.0, 0.0, 1.0, 1.0, 0.0, 1.0)
-    work = (f(e), f(e, dtype=bool), f(e, dtype=bool), f(e, dtype=np.int8), f(e), f(m))
+    work = (f(e), f(e, dtype=bool), f(e, dtype=np.int8), f(e), f(m))
     plan = (f(e, dtype=np.int64), f(e), f(e, dtype=np.int8), f(e), f((e, m, 4)))
     for writeable in (True, False):
         ownship = (f((e, 2)), f(e), b(e), b(e), b((e, 2)), b(e))

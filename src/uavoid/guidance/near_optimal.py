@@ -80,7 +80,6 @@ class _Scratch(NamedTuple):
     """Work arrays of the compiled step, (E,) each but ``floor`` (M,)."""
 
     u: FloatArray
-    handled: NDArray[np.bool_]
     tracked: NDArray[np.bool_]
     side: NDArray[np.int8]
     target: FloatArray
@@ -526,9 +525,13 @@ class NearOptimal:
         inside = np.einsum("ei,ei->e", off, off) < (radius * (1.0 - 1e-9)) ** 2
         return np.asarray(inside, dtype=bool)
 
+    def _lag(self, dt: float) -> int:
+        """Steps between the samples of the weave fit's recurrence (< 1: no fit)."""
+        return round(self.params.weave_lag_s / dt) if dt > 0.0 else 0
+
     def _history_length(self, dt: float) -> int:
         """Samples of sensed acceleration the weave fit needs (0: no fit at this step)."""
-        lag = round(self.params.weave_lag_s / dt) if dt > 0.0 else 0
+        lag = self._lag(dt)
         return 3 * lag + 1 if lag >= 1 else 0
 
     def _update_state(self, obs: Observation) -> None:
@@ -576,8 +579,8 @@ class NearOptimal:
             self._edges = np.full((e, m, 4), np.nan)
         if self._scratch is None or self._scratch.u.shape != (e,) or self._scratch.floor.size < m:
             self._scratch = _Scratch(
-                np.zeros(e), np.zeros(e, dtype=bool), np.zeros(e, dtype=bool),
-                np.zeros(e, dtype=np.int8), np.zeros(e), np.zeros(max(m, 1)),
+                np.zeros(e), np.zeros(e, dtype=bool), np.zeros(e, dtype=np.int8),
+                np.zeros(e), np.zeros(max(m, 1)),
             )  # fmt: skip
         w = self._scratch
         prm = self.params
@@ -588,7 +591,7 @@ class NearOptimal:
             obs.intruder_acceleration, obs.intruder_mask, obs.active, float(obs.dt), fresh,
             self._acc, self._acc_seen, self._manoeuvring, self._history,
             prm.buffer_ratio, prm.buffer_m, prm.horizon_s, prm.min_horizon_s, prm.deadband,
-            prm.replan_s, w.u, w.handled, w.tracked, w.side, w.target, w.floor,
+            prm.replan_s, w.u, w.tracked, w.side, w.target, w.floor,
             self._plan_k, self._plan_age, self._side, self._target, self._edges,
         )  # fmt: skip
         if not done:
@@ -599,7 +602,7 @@ class NearOptimal:
 
     def _fit_weaves(self, dt: float) -> None:
         """Fit the manoeuvring intruders' weaves to the accelerations sensed lately."""
-        lag = round(self.params.weave_lag_s / dt) if dt > 0.0 else 0
+        lag = self._lag(dt)
         shape = self._acc.shape
         self._wave = _no_wave(shape)
         if lag < 1:
