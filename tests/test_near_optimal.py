@@ -59,6 +59,21 @@ def test_params_are_validated() -> None:
     with pytest.raises(InputError, match="bogus"):
         NearOptimal(bogus=1.0)
     assert NearOptimal(switch_s=5.0).params.switch_s == 5.0
+    with pytest.raises(InputError, match="reversal_growth"):
+        NearOptimalParams(reversal_growth=0.5)
+
+
+def test_small_counter_commands_are_sent_as_zero() -> None:
+    # a command against the last turn and below reverse_deadband C is rounding, not a
+    # reversal; a larger one goes out at once, and becomes the last turn
+    law = NearOptimal()
+    law.reset(4)
+    law._last_turn[:] = [1, 1, -1, 0]
+    cmax = np.full(4, 0.1)
+    u = np.array([-0.005, -0.02, 0.0005, -0.0005]) * cmax
+    out = law._hold_sign(u, cmax, np.ones(4, bool))
+    np.testing.assert_array_equal(out, [0.0, u[1], 0.0, u[3]])
+    np.testing.assert_array_equal(law._last_turn, [1, -1, -1, -1])
 
 
 def test_cone_edges_static_and_moving() -> None:
@@ -182,8 +197,10 @@ def test_paper_scenarios(sid: str, paper_runs: dict[str, object]) -> None:
 # 36 % over the optimum, 17 sign changes), a cosine intruder predicted on a constant turn
 # (0044: 40 sign changes, 0154: 38), a large turn's two fixed points taken in turn (0135:
 # +-C every step, 24 sign changes), a free hand-over between two intruders' edges whose
-# estimates cross (0122: 6, 0131: 7 sign changes)
-REGRESSIONS = (27, 44, 56, 103, 119, 122, 128, 131, 135, 154, 173, 193, 199)
+# estimates cross (0122: 6, 0131: 7 sign changes), two plans whose estimates cross back
+# and forth as the geometry moves, taken in turn at +-C (0058: 12 sign changes and 86 %
+# over the optimum; 0195: 20 sign changes, 15 of them in 30 s), before reversal_growth
+REGRESSIONS = (27, 44, 56, 58, 103, 119, 122, 128, 131, 135, 154, 173, 193, 195, 199)
 
 
 @pytest.fixture(scope="module")
@@ -201,9 +218,10 @@ def test_random_regressions_keep_separation(pos: int, regression_runs: object) -
     assert res.arrived[pos]  # type: ignore[attr-defined]
     assert res.min_separation_m[pos] >= 6000 * FT - 1 * FT  # type: ignore[attr-defined]
     # the issue's target is at most 4 sign changes; random-s1-0027 makes 5 since fast
-    # manoeuvring intruders are trusted to keep their turn for only 5 s (a known miss,
-    # recorded in the issue's closing note), so it is held to that, not let go
-    limit = 5 if REGRESSIONS[pos] == 27 else 4
+    # manoeuvring intruders are trusted to keep their turn for only 5 s, and 0195 makes
+    # 5 (known misses, recorded in the issue's closing note), so they are held to that,
+    # not let go
+    limit = 5 if REGRESSIONS[pos] in (27, 195) else 4
     assert res.turn_rate_sign_changes[pos] <= limit  # type: ignore[attr-defined]
 
 

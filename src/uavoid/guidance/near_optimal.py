@@ -291,6 +291,23 @@ class NearOptimalParams:
         plan (and its held heading) only when it cuts this much deeper still (0.02, as a
         fraction of ``leg_ratio`` Rp), so a depth that moves with the heading flown does
         not drop and re-take the plan on alternate steps.
+    reversal_growth : float
+        Each reversal (a change of plan that turns the other way from the last turn
+        of at least a tenth of ``C``) multiplies both switching margins
+        (``switch_ratio``, ``switch_s``) by this factor for the next switch made on
+        time alone (3), as TCAS II limits its sense reversals: two plans whose
+        estimates cross back and forth as the geometry moves (random-s1-0195: u at
+        +-C, reversed 15 times in 30 s) are not taken in turn. A committed plan that
+        stops being feasible is still dropped at once. 1 turns it off.
+    reversal_decay_s : float
+        Time constant with which the count of reversals is forgotten, s (60): the
+        margins are back to within 10 % of their base about 3 minutes after the last
+        reversal, so a later conflict starts afresh. 0 forgets at once.
+    reverse_deadband : float
+        A command opposite in sign to the last non-zero one and smaller than this
+        fraction of ``C`` is sent as 0 (0.01): the rounding of a tracked edge or of the
+        goal bearing is not a reversal of the turn. A larger correction that way still
+        goes out at once, so the heading lags by at most this fraction of ``C dt``.
     compiled : bool
         Take the steps on which every encounter's intruders fly straight or stand
         still and the goal bearing is clear, or the committed edge is only tracked,
@@ -322,6 +339,9 @@ class NearOptimalParams:
     weave_lag_s: float = 1.5
     weave_tol: float = 1e-3
     compiled: bool = True
+    reversal_growth: float = 3.0
+    reversal_decay_s: float = 60.0
+    reverse_deadband: float = 0.01
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -330,6 +350,8 @@ class NearOptimalParams:
                 raise InputError("must be finite and >= 0", field=f.name, value=value)
         if self.horizon_s <= 0:
             raise InputError("must be positive", field="horizon_s", value=self.horizon_s)
+        if self.reversal_growth < 1:
+            raise InputError("must be >= 1", field="reversal_growth", value=self.reversal_growth)
 
 
 @register_law("near-optimal")
@@ -373,6 +395,9 @@ class NearOptimal:
         self._history = np.zeros((n_encounters, 0, 0))  # sensed accelerations, oldest first
         self._wave = _no_wave((n_encounters, 0))  # fitted weaves of manoeuvring intruders
         self._scratch: _Scratch | None = None  # the compiled step's work arrays
+        self._last_sign = np.zeros(n_encounters, dtype=np.int8)  # of the last nonzero u
+        self._reversals = np.zeros(n_encounters)  # u's recent sign changes in a conflict
+        self._last_turn = np.zeros(n_encounters, dtype=np.int8)  # sign of the last u != 0
 
     def command(self, obs: Observation) -> Command:
         """Turn-rate command for every encounter (see the module docstring)."""
@@ -500,14 +525,51 @@ class NearOptimal:
         u = _wrap(target2 - psi) / obs.dt
         u = np.where(np.abs(u) < prm.deadband * cmax, 0.0, u)
         u = saturate(u, cmax)
+        u = self._hold_sign(u, cmax, obs.active)
 
         keep = obs.active
+        switched = (best != self._plan_k) & (best != 0) & (self._plan_k != 0)
         self._plan_k = np.where(keep, best, self._plan_k)
         self._plan_age = np.where(keep, self._plan_age + obs.dt, self._plan_age)
         self._side = np.where(keep, side, self._side).astype(np.int8)
         self._target = np.where(keep & (best != 0), target, np.nan)
         conflict = (best != 0) & keep
+        self._count_reversals(u, cmax, switched & keep, keep, obs.dt)
         return Command(turn_rate=u, conflict=conflict, side=side)
+
+    def _hold_sign(self, u: FloatArray, cmax: FloatArray, keep: NDArray[np.bool_]) -> FloatArray:
+        """``u`` with commands against the last turn and below ``reverse_deadband C`` as 0.
+
+        Also records the sign of the last non-zero command of the encounters ``keep``.
+        """
+        sign = np.sign(u).astype(np.int8)
+        small = (sign == -self._last_turn) & (np.abs(u) < self.params.reverse_deadband * cmax)
+        u = np.where(small, 0.0, u)
+        sent = keep & ~small & (sign != 0)
+        self._last_turn = np.where(sent, sign, self._last_turn).astype(np.int8)
+        return u
+
+    def _count_reversals(
+        self,
+        u: FloatArray,
+        cmax: FloatArray,
+        switched: NDArray[np.bool_] | None,
+        keep: NDArray[np.bool_],
+        dt: float,
+    ) -> None:
+        """Count this step's reversals, and forget the older ones (``reversal_decay_s``).
+
+        A reversal is a change of plan (``switched``; None: none this step) whose
+        command turns, by at least a tenth of ``C``, the other way from the last such
+        turn.
+        """
+        prm = self.params
+        sign = np.where(np.abs(u) >= 0.1 * cmax, np.sign(u), 0).astype(np.int8)
+        flip = (sign != 0) & (self._last_sign != 0) & (sign != self._last_sign) & keep
+        flip = flip & switched if switched is not None else np.zeros_like(flip)
+        decay = np.exp(-dt / prm.reversal_decay_s) if prm.reversal_decay_s > 0 else 0.0
+        self._reversals = np.where(keep, self._reversals * decay + flip, self._reversals)
+        self._last_sign = np.where(keep & (sign != 0), sign, self._last_sign).astype(np.int8)
 
     # -- pieces ---------------------------------------------------------------------------
 
@@ -596,6 +658,8 @@ class NearOptimal:
         )  # fmt: skip
         if not done:
             return None
+        w.u[:] = self._hold_sign(w.u, obs.max_turn_rate, obs.active)
+        self._count_reversals(w.u, obs.max_turn_rate, None, obs.active, obs.dt)
         self._wave = _no_wave((e, m))
         self._man_fast = np.zeros((e, m), dtype=bool)
         return Command(turn_rate=w.u.copy(), conflict=w.tracked.copy(), side=w.side.copy())
@@ -1244,7 +1308,8 @@ class NearOptimal:
         # estimates cross, for a leg's depth moves them with the heading and the two were
         # taken in turn, every few steps, random-s2-0131)
         penalty |= (plan_k[:, None] > 0) & is_edge[None, :] & ~mine
-        cost = np.where(penalty, est * (1.0 + prm.switch_ratio) + prm.switch_s, est)
+        grow = prm.reversal_growth ** self._reversals[rows][:, None]
+        cost = np.where(penalty, est * (1.0 + prm.switch_ratio * grow) + prm.switch_s * grow, est)
         cost = np.where(feasible, cost, np.inf)
         best = np.argmin(cost, axis=1)
         idx = np.arange(n)
