@@ -245,6 +245,11 @@ def clear_step(
     side: Any,
     target: Any,
     edges: Any,
+    reverse_deadband: float,
+    decay: float,
+    last_turn: Any,
+    last_sign: Any,
+    reversals: Any,
 ) -> bool:
     n_e, n_m = iacc.shape
     n_h = history.shape[2]
@@ -341,6 +346,17 @@ def clear_step(
         u[e] = _saturate(uu, c)
     if all_done:  # the law's bookkeeping (NearOptimal.command, its end)
         for e in range(n_e):
+            # (NearOptimal._hold_sign and _count_reversals, no change of plan here)
+            uu = u[e]
+            sign = 1 if uu > 0.0 else (-1 if uu < 0.0 else 0)
+            if sign == -last_turn[e] and abs(uu) < reverse_deadband * cmax[e]:
+                u[e] = 0.0
+            elif active[e] and sign != 0:
+                last_turn[e] = sign
+            if active[e]:
+                reversals[e] = reversals[e] * decay
+                if abs(u[e]) >= 0.1 * cmax[e] and sign != 0:
+                    last_sign[e] = sign
             if tracked[e]:
                 plan_age[e] += dt  # the plan and the side are kept
                 target[e] = tgt[e]
@@ -368,9 +384,10 @@ def _warm_up(step: Callable[..., bool]) -> None:
     params = (0.0, 0.0, 1.0, 1.0, 0.0, 1.0)
     work = (f(e), f(e, dtype=bool), f(e, dtype=np.int8), f(e), f(m))
     plan = (f(e, dtype=np.int64), f(e), f(e, dtype=np.int8), f(e), f((e, m, 4)))
+    signs = (0.0, 1.0, f(e, dtype=np.int8), f(e, dtype=np.int8), f(e))
     for writeable in (True, False):
         ownship = (f((e, 2)), f(e), b(e), b(e), b((e, 2)), b(e))
         intruders = (f((e, m, 2)), f((e, m, 2)), f((e, m)), b((e, m), bool), b(e, bool))
         for a in (*ownship, *intruders):
             a.flags.writeable = writeable
-        step(*ownship, *intruders, 0.1, True, *state, *params, *work, *plan)
+        step(*ownship, *intruders, 0.1, True, *state, *params, *work, *plan, *signs)

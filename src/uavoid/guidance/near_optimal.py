@@ -32,6 +32,7 @@ the faster tangent. What changes (see ``docs/near-optimal.md``):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 from typing import Any, ClassVar, NamedTuple
 
@@ -563,13 +564,17 @@ class NearOptimal:
         command turns, by at least a tenth of ``C``, the other way from the last such
         turn.
         """
-        prm = self.params
         sign = np.where(np.abs(u) >= 0.1 * cmax, np.sign(u), 0).astype(np.int8)
         flip = (sign != 0) & (self._last_sign != 0) & (sign != self._last_sign) & keep
         flip = flip & switched if switched is not None else np.zeros_like(flip)
-        decay = np.exp(-dt / prm.reversal_decay_s) if prm.reversal_decay_s > 0 else 0.0
-        self._reversals = np.where(keep, self._reversals * decay + flip, self._reversals)
+        decayed = self._reversals * self._decay(dt)
+        self._reversals = np.where(keep, np.where(flip, decayed + 1.0, decayed), self._reversals)
         self._last_sign = np.where(keep & (sign != 0), sign, self._last_sign).astype(np.int8)
+
+    def _decay(self, dt: float) -> float:
+        """The factor by which the count of reversals is forgotten over a step."""
+        tau = self.params.reversal_decay_s
+        return math.exp(-dt / tau) if tau > 0.0 else 0.0
 
     # -- pieces ---------------------------------------------------------------------------
 
@@ -655,11 +660,11 @@ class NearOptimal:
             prm.buffer_ratio, prm.buffer_m, prm.horizon_s, prm.min_horizon_s, prm.deadband,
             prm.replan_s, w.u, w.tracked, w.side, w.target, w.floor,
             self._plan_k, self._plan_age, self._side, self._target, self._edges,
+            prm.reverse_deadband, self._decay(obs.dt), self._last_turn, self._last_sign,
+            self._reversals,
         )  # fmt: skip
         if not done:
             return None
-        w.u[:] = self._hold_sign(w.u, obs.max_turn_rate, obs.active)
-        self._count_reversals(w.u, obs.max_turn_rate, None, obs.active, obs.dt)
         self._wave = _no_wave((e, m))
         self._man_fast = np.zeros((e, m), dtype=bool)
         return Command(turn_rate=w.u.copy(), conflict=w.tracked.copy(), side=w.side.copy())
