@@ -9,7 +9,8 @@ compiled loop: the state update every step needs (the trusted accelerations, the
 manoeuvring flags, the history of sensed accelerations), and, for each encounter
 whose masked intruders all fly straight or stand still and are not manoeuvring,
 the goal-bearing check, the tracker onto the goal or the tracked edge, and the
-law's bookkeeping. It follows ``NearOptimal.command`` operation
+law's bookkeeping (with the sign hold of ``reverse_deadband`` and the forgetting of
+reversals). It follows ``NearOptimal.command`` operation
 by operation (same formulas in the same order, the same ``wrap``, ``sinc`` and
 saturation), so its commands are those of the numpy code; ``tests/
 test_near_optimal_kernel.py`` checks that they agree.

@@ -542,6 +542,8 @@ class NearOptimal:
         """``u`` with commands against the last turn and below ``reverse_deadband C`` as 0.
 
         Also records the sign of the last non-zero command of the encounters ``keep``.
+        Mirrored, with :meth:`_count_reversals` on a step without a change of plan, in
+        :func:`uavoid.guidance._near_optimal_kernel.clear_step`.
         """
         sign = np.sign(u).astype(np.int8)
         small = (sign == -self._last_turn) & (np.abs(u) < self.params.reverse_deadband * cmax)
