@@ -20,9 +20,13 @@ the faster tangent. What changes (see ``docs/near-optimal.md``):
   the same margin holds between the edges of the committed edge's own intruder.
   The committed edge stays feasible down to ``commit_ratio`` Rp, and the last
   target is a candidate that stands in for it while it is lost for a step.
+  Each reversal (a change of plan that turns the other way) makes the margin for
+  the next switch ``reversal_growth`` times larger, forgotten over
+  ``reversal_decay_s``.
 * Heading tracking is dead-beat with feed-forward of the target's rate of turn,
   ``u = wrap(c - psi) / dt + dc/dt``, saturated at ``C``: it reaches a tangent
-  without overshoot and then rides it (a static circle at ``V / R``).
+  without overshoot and then rides it (a static circle at ``V / R``); a command
+  against the last turn and below ``reverse_deadband C`` is sent as 0.
 * Recovery: inside a protected circle, fly straight away from the nearest
   intruder (the heading that makes the range grow fastest); with no feasible
   heading outside, the heading that keeps the largest least distance.
@@ -396,8 +400,8 @@ class NearOptimal:
         self._history = np.zeros((n_encounters, 0, 0))  # sensed accelerations, oldest first
         self._wave = _no_wave((n_encounters, 0))  # fitted weaves of manoeuvring intruders
         self._scratch: _Scratch | None = None  # the compiled step's work arrays
-        self._last_sign = np.zeros(n_encounters, dtype=np.int8)  # of the last nonzero u
-        self._reversals = np.zeros(n_encounters)  # u's recent sign changes in a conflict
+        self._last_sign = np.zeros(n_encounters, dtype=np.int8)  # of the last |u| >= C / 10
+        self._reversals = np.zeros(n_encounters)  # reversals, forgotten over reversal_decay_s
         self._last_turn = np.zeros(n_encounters, dtype=np.int8)  # sign of the last u != 0
 
     def command(self, obs: Observation) -> Command:
