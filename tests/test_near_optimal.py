@@ -63,6 +63,19 @@ def test_params_are_validated() -> None:
         NearOptimalParams(reversal_growth=0.5)
 
 
+def test_many_reversals_keep_the_command_finite() -> None:
+    # a count of reversals far above any flown (an encounter reversing every step for
+    # ever) makes the margin huge, not inf or NaN: the law still commands the faster side
+    law = NearOptimal(compiled=False)
+    obs = _obs()
+    law.command(obs)
+    law._reversals[:] = 1e4
+    law._plan_k[:] = 0  # a fresh plan, no side committed
+    law._side[:] = 0
+    u = law.command(obs).turn_rate
+    assert np.all(np.isfinite(u)) and np.all(np.abs(u) <= 0.1)
+
+
 def test_small_counter_commands_are_sent_as_zero() -> None:
     # a command against the last turn and below reverse_deadband C is rounding, not a
     # reversal; a larger one goes out at once, and becomes the last turn

@@ -1319,7 +1319,8 @@ class NearOptimal:
         # estimates cross, for a leg's depth moves them with the heading and the two were
         # taken in turn, every few steps, random-s2-0131)
         penalty |= (plan_k[:, None] > 0) & is_edge[None, :] & ~mine
-        grow = prm.reversal_growth ** self._reversals[rows][:, None]
+        # (the count capped, so the margin stays finite: 0 * inf would be NaN)
+        grow = prm.reversal_growth ** np.minimum(self._reversals[rows], 50.0)[:, None]
         cost = np.where(penalty, est * (1.0 + prm.switch_ratio * grow) + prm.switch_s * grow, est)
         cost = np.where(feasible, cost, np.inf)
         best = np.argmin(cost, axis=1)
