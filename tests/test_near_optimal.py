@@ -65,15 +65,18 @@ def test_params_are_validated() -> None:
 
 def test_many_reversals_keep_the_command_finite() -> None:
     # a count of reversals far above any flown (an encounter reversing every step for
-    # ever) makes the margin huge, not inf or NaN: the law still commands the faster side
+    # ever) makes the margin of switching sides huge, not an overflow to inf (whose
+    # product with a zero estimate would be NaN): the law keeps its committed side
     law = NearOptimal(compiled=False)
     obs = _obs()
-    law.command(obs)
+    first = law.command(obs)
+    assert first.side[0] != 0  # a side is committed, so the other side's switch is penalised
     law._reversals[:] = 1e4
-    law._plan_k[:] = 0  # a fresh plan, no side committed
-    law._side[:] = 0
-    u = law.command(obs).turn_rate
-    assert np.all(np.isfinite(u)) and np.all(np.abs(u) <= 0.1)
+    law._plan_age[:] = np.inf  # a full plan, with the margin
+    with np.errstate(over="raise", invalid="raise"):
+        again = law.command(obs)
+    assert np.all(np.isfinite(again.turn_rate)) and np.all(np.abs(again.turn_rate) <= 0.1)
+    assert again.side[0] == first.side[0]
 
 
 def test_small_counter_commands_are_sent_as_zero() -> None:

@@ -36,7 +36,7 @@ import numpy as np
 
 from uavoid.conflict.turning import STRAIGHT_RADIUS
 
-__all__ = ["AVAILABLE", "MIN_SPEED", "clear_step", "compiled_clear_step"]
+__all__ = ["AVAILABLE", "MIN_SPEED", "REVERSAL_TURN", "clear_step", "compiled_clear_step"]
 
 # numba takes about half a second to import, so it is imported (and the step compiled,
 # or loaded from numba's cache on disk) only when a law first asks for the step
@@ -81,6 +81,8 @@ def compiled_clear_step() -> Callable[..., bool] | None:
 _TWO_PI = 2.0 * math.pi
 MIN_SPEED = 1e-3
 """m/s: a slower intruder is taken as static (by the compiled step and the numpy code)."""
+REVERSAL_TURN = 0.1
+"""Fraction of C from which a command counts as a turn, for the reversal count (both)."""
 _EPS = float(np.finfo(np.float64).eps)
 
 
@@ -356,7 +358,7 @@ def clear_step(
                 last_turn[e] = sign
             if active[e]:
                 reversals[e] = reversals[e] * decay
-                if abs(u[e]) >= 0.1 * cmax[e] and sign != 0:
+                if abs(u[e]) >= REVERSAL_TURN * cmax[e] and sign != 0:
                     last_sign[e] = sign
             if tracked[e]:
                 plan_age[e] += dt  # the plan and the side are kept

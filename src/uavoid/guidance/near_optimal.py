@@ -539,7 +539,7 @@ class NearOptimal:
         self._side = np.where(keep, side, self._side).astype(np.int8)
         self._target = np.where(keep & (best != 0), target, np.nan)
         conflict = (best != 0) & keep
-        self._count_reversals(u, cmax, switched & keep, keep, obs.dt)
+        self._count_reversals(u, cmax, switched, keep, obs.dt)
         return Command(turn_rate=u, conflict=conflict, side=side)
 
     def _hold_sign(self, u: FloatArray, cmax: FloatArray, keep: NDArray[np.bool_]) -> FloatArray:
@@ -560,19 +560,18 @@ class NearOptimal:
         self,
         u: FloatArray,
         cmax: FloatArray,
-        switched: NDArray[np.bool_] | None,
+        switched: NDArray[np.bool_],
         keep: NDArray[np.bool_],
         dt: float,
     ) -> None:
         """Count this step's reversals, and forget the older ones (``reversal_decay_s``).
 
-        A reversal is a change of plan (``switched``; None: none this step) whose
-        command turns, by at least a tenth of ``C``, the other way from the last such
-        turn.
+        A reversal is a change of plan (``switched``) whose command turns, by at least
+        ``REVERSAL_TURN`` of ``C``, the other way from the last such turn.
         """
-        sign = np.where(np.abs(u) >= 0.1 * cmax, np.sign(u), 0).astype(np.int8)
-        flip = (sign != 0) & (self._last_sign != 0) & (sign != self._last_sign) & keep
-        flip = flip & switched if switched is not None else np.zeros_like(flip)
+        sign = np.where(np.abs(u) >= _kernel.REVERSAL_TURN * cmax, np.sign(u), 0).astype(np.int8)
+        flip = (sign != 0) & (self._last_sign != 0) & (sign != self._last_sign)
+        flip &= switched & keep
         decayed = self._reversals * self._decay(dt)
         self._reversals = np.where(keep, np.where(flip, decayed + 1.0, decayed), self._reversals)
         self._last_sign = np.where(keep & (sign != 0), sign, self._last_sign).astype(np.int8)
