@@ -61,6 +61,8 @@ def test_params_are_validated() -> None:
     assert NearOptimal(switch_s=5.0).params.switch_s == 5.0
     with pytest.raises(InputError, match="reversal_growth"):
         NearOptimalParams(reversal_growth=0.5)
+    with pytest.raises(InputError, match="overturn_deg"):
+        NearOptimalParams(overturn_deg=90.0)
 
 
 def test_many_reversals_keep_the_command_finite() -> None:
@@ -257,6 +259,25 @@ def test_recovery_does_not_alternate_between_near_ties() -> None:
     sign = np.sign(u[u != 0.0])
     flips = np.flatnonzero(sign[1:] != sign[:-1])
     assert not np.any(np.diff(flips) <= 5)
+
+
+@pytest.mark.slow
+def test_a_slowly_overtaking_intruder_is_let_pass() -> None:
+    # random-s2-0097: one straight intruder, 6 % faster than the ownship, overtakes it
+    # from its right at 19 degrees. Its left edge runs almost along the intruder (0.08 V
+    # relative speed), and the right edge is not feasible: riding the left edge, the
+    # law was still beside it after 600 s. The heading 40 degrees beyond the edge lets
+    # it pass, and the leg behind it reaches the goal in 201.2 s (the optimum's
+    # 198.0 s, from uavoid.optimal) with one sign change of u
+    s = load_scenario("random-s2-0097")
+    res = simulate(s, "near-optimal", record=False)
+    assert res.arrived[0]
+    assert res.arrival_time_s[0] < 1.03 * 198.03
+    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
+    assert res.turn_rate_sign_changes[0] <= 1
+    # without the headings beyond the edge it rides the edge for ever
+    off = simulate(s, NearOptimal(overturn_deg=0.0), record=False, max_time=300.0)
+    assert not off.arrived[0]
 
 
 @pytest.mark.parametrize("left", [True, False])

@@ -305,7 +305,8 @@ def clear_step(
             # only tracked (NearOptimal._track); it must still exist, be (nearly) reached
             # and be clear of every intruder until its own is passed
             k = plan_k[e]
-            if not (active[e] and replan_s > 0.0 and k > 0 and plan_age[e] < replan_s):
+            # (an edge only: a heading turned beyond one, past 4 n_m, is planned afresh)
+            if not (active[e] and replan_s > 0.0 and 0 < k <= 4 * n_m and plan_age[e] < replan_s):
                 all_done = False
                 continue
             j = (k - 1) // 4

@@ -313,6 +313,21 @@ class NearOptimalParams:
         fraction of ``C`` is sent as 0 (0.01): the rounding of a tracked edge or of the
         goal bearing is not a reversal of the turn. A larger correction that way still
         goes out at once, so the heading lags by at most this fraction of ``C dt``.
+    slow_pass_ratio : float
+        An edge of a straight intruder along which the relative speed is below this
+        fraction of V (0.25) is passed only slowly: an intruder flying about the
+        ownship's way at about its speed, followed nearly in formation for minutes
+        (random-s2-0097, overtaken at 0.08 V, rode such an edge until the run ended).
+        Where the best candidate is such an edge (or a heading beyond one is being
+        flown) the plan is made again with two more candidates per slow edge, the
+        headings ``overturn_deg`` either side of it that are within 90 degrees of the
+        goal bearing; the one that leaves the collision cone lets the intruder pass
+        sooner, and the leg from there goes behind it. They are judged and estimated
+        like every candidate, and planned afresh every step (never only tracked).
+        0 turns this off.
+    overturn_deg : float
+        How far beyond a slowly passed edge those headings are, degrees, in [0, 90)
+        (40). 0 turns them off.
     compiled : bool
         Take the steps on which every encounter's intruders fly straight or stand
         still and the goal bearing is clear, or the committed edge is only tracked,
@@ -347,6 +362,8 @@ class NearOptimalParams:
     reversal_growth: float = 3.0
     reversal_decay_s: float = 60.0
     reverse_deadband: float = 0.01
+    slow_pass_ratio: float = 0.25
+    overturn_deg: float = 40.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -357,6 +374,8 @@ class NearOptimalParams:
             raise InputError("must be positive", field="horizon_s", value=self.horizon_s)
         if self.reversal_growth < 1:
             raise InputError("must be >= 1", field="reversal_growth", value=self.reversal_growth)
+        if self.overturn_deg >= 90:
+            raise InputError("must be < 90 (deg)", field="overturn_deg", value=self.overturn_deg)
 
 
 @register_law("near-optimal")
@@ -488,7 +507,16 @@ class NearOptimal:
             sub = self._manoeuvre(
                 obs, todo, r[todo], dist[todo], floor[todo], ride[todo], chi_g[todo]
             )
-            target[todo], nxt_shift[todo], best[todo], side[todo] = sub
+            target[todo], nxt_shift[todo], best[todo], side[todo], slow = sub
+            # where the best is an edge passed only slowly (or a heading beyond one is being
+            # flown), plan again with the headings beyond such edges among the candidates
+            again = todo[slow | (self._plan_k[todo] > 4 * obs.n_intruders)]
+            if again.size:
+                sub = self._manoeuvre(
+                    obs, again, r[again], dist[again], floor[again], ride[again], chi_g[again],
+                    beyond=True,
+                )  # fmt: skip
+                target[again], nxt_shift[again], best[again], side[again], _ = sub
             self._plan_age[todo] = 0.0
 
         # dead-beat tracking with feed-forward: aim the heading at the end of the step at
@@ -912,7 +940,9 @@ class NearOptimal:
         """
         n = rows.size
         k = self._plan_k[rows]
-        young = (k > 0) & (self._plan_age[rows] < self.params.replan_s)
+        # (an edge only: a heading turned beyond a slowly passed edge is planned afresh)
+        young = (k > 0) & (k <= 4 * obs.n_intruders) & (self._plan_age[rows] < self.params.replan_s)
+        k = np.where(young, k, 0)
         j = np.maximum(k - 1, 0) // 4
         which = np.maximum(k - 1, 0) % 4
         idx = np.arange(n)
@@ -973,12 +1003,17 @@ class NearOptimal:
         floor: FloatArray,
         ride: FloatArray,
         chi_g: FloatArray,
-    ) -> tuple[FloatArray, FloatArray, NDArray[np.int64], NDArray[np.int8]]:
+        beyond: bool = False,
+    ) -> tuple[FloatArray, FloatArray, NDArray[np.int64], NDArray[np.int8], NDArray[np.bool_]]:
         """Best feasible candidate heading for the encounters ``rows`` that need one.
 
         Returns the target heading, its predicted change over the next step, the
-        chosen candidate (0 goal, 1 + 4 j + edge for intruder j, -1 recovery) and
-        the side (+1 left, -1 right of the goal bearing, 0 none).
+        chosen candidate (0 goal, 1 + 4 j + edge for intruder j, -1 recovery,
+        2 + 4 M + 2 (4 j + edge) + {0, 1} the heading ``overturn_deg`` left or right
+        beyond that edge), the side (+1 left, -1 right of the goal bearing, 0 none)
+        and where the chosen candidate is an edge passed only slowly
+        (``slow_pass_ratio``). With ``beyond``, the headings beyond such edges are
+        candidates too.
         """
         prm = self.params
         n = rows.size
@@ -1033,9 +1068,21 @@ class NearOptimal:
         owner1 = np.concatenate([[0], np.repeat(np.arange(m), 4)])
         which1 = np.concatenate([[0], np.tile(np.arange(4), m)])
         left1 = np.concatenate([[False], np.tile([True, False, True, False], m)])
-        owner = np.concatenate([np.broadcast_to(owner1, (n, k_hold)), owner1[plan_e][:, None]], 1)
-        which = np.concatenate([np.broadcast_to(which1, (n, k_hold)), which1[plan_e][:, None]], 1)
-        left_edge = np.concatenate([np.broadcast_to(left1, (n, k_hold)), left1[plan_e][:, None]], 1)
+        # (and, past the held heading's index, the headings turned beyond each edge: below)
+        base = np.arange(1, k_hold)
+        both = np.repeat(base, 2)  # (each way: which one leaves the cone depends on the roots)
+        owner1, which1, left1 = (
+            np.concatenate([a, a[:1], a[both]]) for a in (owner1, which1, left1)
+        )
+        owner = np.concatenate(
+            [np.broadcast_to(owner1[:k_hold], (n, k_hold)), owner1[plan_e][:, None]], 1
+        )
+        which = np.concatenate(
+            [np.broadcast_to(which1[:k_hold], (n, k_hold)), which1[plan_e][:, None]], 1
+        )
+        left_edge = np.concatenate(
+            [np.broadcast_to(left1[:k_hold], (n, k_hold)), left1[plan_e][:, None]], 1
+        )
         is_edge = np.arange(k) > 0
         is_hold = np.arange(k) == k_hold
         idx = np.arange(n)
@@ -1082,6 +1129,41 @@ class NearOptimal:
                 right = big[e_b] & ok_r & ~left
                 cand[e_b] = np.where(left, c_l, np.where(right, c_r, cand[e_b]))
                 valid[e_b] = np.where(left, ok_l, np.where(right, ok_r, valid[e_b]))
+
+        # an edge of a straight intruder that is passed only slowly along it (one flying
+        # about the ownship's way at about its speed: the relative speed along the edge is
+        # below slow_pass_ratio V) is followed for minutes, nearly in formation; headings
+        # turned further away from that intruder (by overturn_deg) let it pass sooner,
+        # then the leg behind it to the goal (random-s2-0097 rode such an edge for ever);
+        # offered only on the second plan (beyond) of a row whose best was a slow edge:
+        # offered always, they were taken where their estimate was too hopeful
+        if prm.overturn_deg > 0.0 and prm.slow_pass_ratio > 0.0:
+            c_b, v_b = cand[:, base], v_own[:, base]
+            rel = v_b - speed[:, None, None] * np.stack([np.cos(c_b), np.sin(c_b)], -1)
+            slow = np.sum(rel * rel, axis=-1) < (prm.slow_pass_ratio * speed[:, None]) ** 2
+            slow &= valid[:, base] & straight_edge[:, base]
+            slow &= np.sum(v_b * v_b, axis=-1) > _MIN_SPEED**2
+        else:
+            slow = np.zeros((n, base.size), dtype=bool)
+        if beyond and slow.any():
+            away = np.tile([1.0, -1.0], base.size) * math.radians(prm.overturn_deg)
+            ok_b = np.repeat(slow, 2, axis=1)
+            c_b = _wrap(cand[:, both] + away)
+            # (toward the goal: one that turns away from it is a loop, which the estimate,
+            # leaving for the goal at the closest approach, does not model)
+            ok_b &= np.abs(_wrap(c_b - chi_g[:, None])) <= 0.5 * np.pi
+            c_b = np.where(ok_b, c_b, 0.0)
+            cand = np.concatenate([cand, c_b], 1)
+            valid = np.concatenate([valid, ok_b], axis=1)
+
+            def extend(a: Any) -> Any:  # (the base edge's, for the headings turned beyond it)
+                return np.concatenate([a, a[:, both]], axis=1)
+
+            shift, owner, which, left_edge = (extend(a) for a in (shift, owner, which, left_edge))
+            q_own, ride_own, v_own = (extend(a) for a in (q_own, ride_own, v_own))
+            k = k_hold + 1 + both.size
+            is_edge = np.arange(k) > 0
+            is_hold = np.arange(k) == k_hold
 
         # time to goal: turn at C onto the candidate, then fly it
         t_turn, p1, vel_c = _turn_onto(p, psi, speed, cmax, cand)
@@ -1372,8 +1454,10 @@ class NearOptimal:
             nxt[sel] = 0.0
             best[sel] = -1
         side = np.where(best > 0, side_k[idx, np.maximum(best, 0)], 0).astype(np.int8)
+        on_slow = (best >= 1) & (best < k_hold)
+        on_slow &= slow[idx, np.clip(best - 1, 0, base.size - 1)] if base.size else False
         best = np.where(best == k_hold, plan_k, best)
-        return target, nxt, best, side
+        return target, nxt, best, side, on_slow
 
     def _least_bad(
         self,
