@@ -262,21 +262,26 @@ def test_recovery_does_not_alternate_between_near_ties() -> None:
 
 
 @pytest.mark.slow
-def test_a_slowly_overtaking_intruder_is_let_pass() -> None:
+@pytest.mark.parametrize("compiled", [True, False])
+def test_a_slowly_overtaking_intruder_is_let_pass(compiled: bool) -> None:
     # random-s2-0097: one straight intruder, 6 % faster than the ownship, overtakes it
     # from its right at 19 degrees. Its left edge runs almost along the intruder (0.08 V
     # relative speed), and the right edge is not feasible: riding the left edge, the
     # law was still beside it after 600 s. The heading 40 degrees beyond the edge lets
     # it pass, and the leg behind it reaches the goal in 201.2 s (the optimum's
     # 198.0 s, from uavoid.optimal) with one sign change of u
+    # (a heading beyond an edge is never only tracked: the compiled step and _track
+    # both leave it to a full plan)
     s = load_scenario("random-s2-0097")
-    res = simulate(s, "near-optimal", record=False)
+    res = simulate(s, NearOptimal(compiled=compiled), record=False)
     assert res.arrived[0]
     assert res.arrival_time_s[0] < 1.03 * 198.03
     assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
     assert res.turn_rate_sign_changes[0] <= 1
     # without the headings beyond the edge it rides the edge for ever
-    off = simulate(s, NearOptimal(overturn_deg=0.0), record=False, max_time=300.0)
+    off = simulate(
+        s, NearOptimal(overturn_deg=0.0, compiled=compiled), record=False, max_time=300.0
+    )
     assert not off.arrived[0]
 
 
