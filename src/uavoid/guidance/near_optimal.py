@@ -1074,14 +1074,10 @@ class NearOptimal:
         owner1, which1, left1 = (
             np.concatenate([a, a[:1], a[both]]) for a in (owner1, which1, left1)
         )
-        owner = np.concatenate(
-            [np.broadcast_to(owner1[:k_hold], (n, k_hold)), owner1[plan_e][:, None]], 1
-        )
-        which = np.concatenate(
-            [np.broadcast_to(which1[:k_hold], (n, k_hold)), which1[plan_e][:, None]], 1
-        )
-        left_edge = np.concatenate(
-            [np.broadcast_to(left1[:k_hold], (n, k_hold)), left1[plan_e][:, None]], 1
+        # (per row: the candidates', then the held heading's, that of the plan being flown)
+        owner, which, left_edge = (
+            np.concatenate([np.broadcast_to(a[:k_hold], (n, k_hold)), a[plan_e][:, None]], 1)
+            for a in (owner1, which1, left1)
         )
         is_edge = np.arange(k) > 0
         is_hold = np.arange(k) == k_hold
