@@ -6,7 +6,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from uavoid.conflict.exact import exact_conflict
@@ -94,6 +94,9 @@ def test_circling_intruder_with_nearly_equal_minima() -> None:
     own=st.floats(-np.pi, np.pi),
     horizon=st.floats(0.0, 300.0),
 )
+# (found by hypothesis in CI: k cells of horizon / k ended 7e-15 s past the horizon,
+# and so did t_min)
+@example(x=3300.0, y=0.0, psi=0.0, speed=1.0, accel=2.5, own=0.0, horizon=33.0)
 def test_property_against_exact_and_rotation(
     x: float, y: float, psi: float, speed: float, accel: float, own: float, horizon: float
 ) -> None:

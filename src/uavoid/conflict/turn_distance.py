@@ -215,7 +215,7 @@ def _solve_grid(
     pick = np.argpartition(low, 1, axis=0)[:2]
     low_pick = low[pick, cols] - err
     lo = pick * h
-    hi = lo + h
+    hi = np.minimum(lo + h, span)  # (k cells of span / k can end an ulp past span)
     tt = s[pick, cols] * h
     tt += lo
     low[pick, cols] = np.inf
