@@ -285,6 +285,24 @@ def test_a_slowly_overtaking_intruder_is_let_pass(compiled: bool) -> None:
     assert not off.arrived[0]
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("compiled", [True, False])
+@pytest.mark.parametrize("name", ["random-s1-0045", "random-s1-0174"])
+def test_an_edge_swinging_as_it_is_passed_does_not_turn_back(name: str, compiled: bool) -> None:
+    # one straight intruder, faster than the ownship, passed on its riding circle. At the
+    # closest approach its edge swings by degrees in a step, and the step's feed-forward
+    # turned toward it at C; the edge was then lost (no turn at C follows it) and the
+    # heading held in its stead was the edge as it had been, so the law turned back at
+    # -C, and once the goal bearing cleared, forward again: three sign changes of u in
+    # under a second (0174 at 59.7, 59.8 and 60.0 s). The held heading is the one the
+    # step ends on, and the ownship flies straight on until the goal bearing clears
+    s = load_scenario(name)
+    res = simulate(s, NearOptimal(compiled=compiled), record=False)
+    assert res.arrived[0]
+    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
+    assert res.turn_rate_sign_changes[0] <= 1
+
+
 @pytest.mark.parametrize("left", [True, False])
 def test_goal_inside_the_turn_circle_is_reached(left: bool) -> None:
     # a goal abeam at half the turn radius lies inside the circle of the turn toward it:

@@ -363,7 +363,12 @@ def clear_step(
                     last_sign[e] = sign
             if tracked[e]:
                 plan_age[e] += dt  # the plan and the side are kept
-                target[e] = tgt[e]
+                # (the heading this step ends on, once the edge is reached)
+                psi = heading[e]
+                if abs(_wrap(tgt[e] - psi)) <= cmax[e] * dt:
+                    target[e] = _wrap(psi + u[e] * dt)
+                else:
+                    target[e] = tgt[e]
                 out_side[e] = side[e]
                 continue
             if active[e]:

@@ -565,7 +565,13 @@ class NearOptimal:
         self._plan_k = np.where(keep, best, self._plan_k)
         self._plan_age = np.where(keep, self._plan_age + obs.dt, self._plan_age)
         self._side = np.where(keep, side, self._side).astype(np.int8)
-        self._target = np.where(keep & (best != 0), target, np.nan)
+        # the heading held when the plan's edge is lost for a step: once the edge is
+        # reached, the heading this step ends on (the edge's rate of turn included, so an
+        # edge that swings as its intruder is passed does not turn the ownship back to
+        # where it was, random-s1-0174); during the turn onto it, the edge
+        reached = np.abs(_wrap(target - psi)) <= cmax * obs.dt
+        flown = np.where(reached, _wrap(psi + u * obs.dt), target)
+        self._target = np.where(keep & (best != 0), flown, np.nan)
         conflict = (best != 0) & keep
         self._count_reversals(u, cmax, switched, keep, obs.dt)
         return Command(turn_rate=u, conflict=conflict, side=side)
