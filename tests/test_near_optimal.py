@@ -303,6 +303,21 @@ def test_an_edge_swinging_as_it_is_passed_does_not_turn_back(name: str, compiled
     assert res.turn_rate_sign_changes[0] <= 1
 
 
+@pytest.mark.slow
+def test_the_goal_bearing_being_flown_is_not_dropped_at_a_graze() -> None:
+    # random-s1-0103: one turning intruder, passed on its riding circle, and the turn
+    # of 140 degrees back onto the goal bearing grazes it. That turn's least distance
+    # sat within 0.0001 Rp of the halfway floor new candidates must keep, and the goal
+    # bearing was clear, not clear and clear again on three steps (45.7 to 46.0 s, three
+    # sign changes of u at +-C). The goal bearing being flown, like a committed edge,
+    # stays clear down to commit_ratio Rp
+    s = load_scenario("random-s1-0103")
+    res = simulate(s, "near-optimal", record=False)
+    assert res.arrived[0]
+    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
+    assert res.turn_rate_sign_changes[0] <= 2
+
+
 @pytest.mark.parametrize("left", [True, False])
 def test_goal_inside_the_turn_circle_is_reached(left: bool) -> None:
     # a goal abeam at half the turn radius lies inside the circle of the turn toward it:

@@ -249,6 +249,7 @@ def clear_step(
     target: Any,
     edges: Any,
     reverse_deadband: float,
+    commit_ratio: float,
     decay: float,
     last_turn: Any,
     last_sign: Any,
@@ -287,11 +288,13 @@ def clear_step(
         c = cmax[e]
         ride = rp[e] * (1.0 + buffer_ratio) + buffer_m
         hold = 0.5 * (rp[e] + ride)
+        # (the goal bearing being flown, plan 0, stays clear down to commit_ratio Rp)
+        keep = commit_ratio * rp[e] if plan_k[e] == 0 else hold
         for m in range(n_m):
             rx = ipos[e, m, 0] - px
             ry = ipos[e, m, 1] - py
             dist = math.sqrt(rx * rx + ry * ry)
-            floor[m] = min(hold, dist) * (1.0 - 1e-9) - 1e-6
+            floor[m] = min(keep, dist) * (1.0 - 1e-9) - 1e-6
         tx = goal[e, 0] - px
         ty = goal[e, 1] - py
         dist_goal = math.sqrt(tx * tx + ty * ty)
@@ -300,6 +303,12 @@ def clear_step(
         clear = _straight_clear(
             e, px, py, ipos, ivel, mask, floor, v * math.cos(chi_g), v * math.sin(chi_g), horizon_g
         )
+        if plan_k[e] == 0:  # every other check keeps halfway to the riding radius
+            for m in range(n_m):
+                rx = ipos[e, m, 0] - px
+                ry = ipos[e, m, 1] - py
+                dist = math.sqrt(rx * rx + ry * ry)
+                floor[m] = min(hold, dist) * (1.0 - 1e-9) - 1e-6
         if not clear:
             # between full plans, the committed edge of a straight or static intruder is
             # only tracked (NearOptimal._track); it must still exist, be (nearly) reached
@@ -393,7 +402,7 @@ def _warm_up(step: Callable[..., bool]) -> None:
     params = (0.0, 0.0, 1.0, 1.0, 0.0, 1.0)
     work = (f(e), f(e, dtype=bool), f(e, dtype=np.int8), f(e), f(m))
     plan = (f(e, dtype=np.int64), f(e), f(e, dtype=np.int8), f(e), f((e, m, 4)))
-    signs = (0.0, 1.0, f(e, dtype=np.int8), f(e, dtype=np.int8), f(e))
+    signs = (0.0, 1.0, 1.0, f(e, dtype=np.int8), f(e, dtype=np.int8), f(e))
     for writeable in (True, False):
         ownship = (f((e, 2)), f(e), b(e), b(e), b((e, 2)), b(e))
         intruders = (f((e, m, 2)), f((e, m, 2)), f((e, m)), b((e, m), bool), b(e, bool))

@@ -476,14 +476,21 @@ class NearOptimal:
             self._man_fast,
             self._wave,
         )
-        clear = np.asarray(((d_g[:, 0, :] >= floor) | ~mask).all(axis=1), dtype=bool)
+        # the goal bearing being flown stays clear down to commit_ratio Rp, as a committed
+        # edge does (its turn, checked against the halfway floor, flickered at a graze)
+        g_floor = np.where(
+            (self._plan_k == 0)[:, None],
+            _floor(prm.commit_ratio * obs.safety_radius[:, None], dist),
+            floor,
+        )
+        clear = np.asarray(((d_g[:, 0, :] >= g_floor) | ~mask).all(axis=1), dtype=bool)
         # the turn onto the goal bearing counts: where that turn is more than a step's
         # worth, the turn and the leg to the goal from where it ends must be clear too
         # (else an overtaking or crossing intruder is met in the turn)
         big = clear & obs.active & (np.abs(_wrap(chi_g - psi)) > cmax * obs.dt)
         if big.any():
             rows = np.flatnonzero(big)
-            clear[rows] = self._goal_turn_clear(obs, rows, r[rows], floor[rows], chi_g[rows])
+            clear[rows] = self._goal_turn_clear(obs, rows, r[rows], g_floor[rows], chi_g[rows])
 
         target = chi_g.copy()
         nxt_shift = np.zeros(e)
@@ -699,7 +706,8 @@ class NearOptimal:
             prm.buffer_ratio, prm.buffer_m, prm.horizon_s, prm.min_horizon_s, prm.deadband,
             prm.replan_s, w.u, w.tracked, w.side, w.target, w.floor,
             self._plan_k, self._plan_age, self._side, self._target, self._edges,
-            prm.reverse_deadband, self._decay(obs.dt), self._last_turn, self._last_sign,
+            prm.reverse_deadband, prm.commit_ratio, self._decay(obs.dt), self._last_turn,
+            self._last_sign,
             self._reversals,
         )  # fmt: skip
         if not done:
