@@ -269,10 +269,11 @@ class NearOptimalParams:
     turning_iterations : int
         Regula-falsi iterations refining a turning intruder's cone edges (8).
     commit_ratio : float
-        The committed edge, and the last target held in its place, stay feasible
-        while they keep this fraction of Rp from every intruder (1.0; the other
-        candidates need halfway to the riding radius), so a plan being flown is not
-        dropped for a graze of a prediction that changes from step to step.
+        The committed edge, the last target held in its place, and the goal bearing
+        being flown stay feasible while they keep this fraction of Rp from every
+        intruder (1.0; the other candidates need halfway to the riding radius), so a
+        plan being flown is not dropped for a graze of a prediction that changes from
+        step to step.
     formation_ratio : float
         Within this fraction of Rp of a turning intruder whose edge is committed (riding
         it), the last target stands in for the edge while it keeps the other candidates'
