@@ -43,7 +43,7 @@ __all__ = ["AVAILABLE", "MIN_SPEED", "REVERSAL_TURN", "clear_step", "compiled_cl
 AVAILABLE = importlib.util.find_spec("numba") is not None
 _HELPERS = (
     "_wrap", "_saturate", "_sinc", "_least_straight", "_cone_edge", "_straight_clear",
-    "_goal_target",
+    "_goal_target", "_fill_floor",
 )  # fmt: skip
 _compiled: Callable[..., bool] | None = None
 
@@ -140,6 +140,16 @@ def _cone_edge(
     root = math.sqrt(disc if ok else 0.0)
     lam = -b + root if which < 2 else -b - root
     return math.atan2(vy + lam * ey, vx + lam * ex), ok and lam > 0.0
+
+
+def _fill_floor(e: int, px: float, py: float, ipos: Any, keep: float, floor: Any) -> None:
+    # the least distance each intruder must be kept at (near_optimal._floor): keep, or
+    # the distance now if already closer, less a rounding hair
+    for m in range(ipos.shape[1]):
+        rx = ipos[e, m, 0] - px
+        ry = ipos[e, m, 1] - py
+        dist = math.sqrt(rx * rx + ry * ry)
+        floor[m] = min(keep, dist) * (1.0 - 1e-9) - 1e-6
 
 
 def _straight_clear(
@@ -289,12 +299,7 @@ def clear_step(
         ride = rp[e] * (1.0 + buffer_ratio) + buffer_m
         hold = 0.5 * (rp[e] + ride)
         # (the goal bearing being flown, plan 0, stays clear down to commit_ratio Rp)
-        keep = commit_ratio * rp[e] if plan_k[e] == 0 else hold
-        for m in range(n_m):
-            rx = ipos[e, m, 0] - px
-            ry = ipos[e, m, 1] - py
-            dist = math.sqrt(rx * rx + ry * ry)
-            floor[m] = min(keep, dist) * (1.0 - 1e-9) - 1e-6
+        _fill_floor(e, px, py, ipos, commit_ratio * rp[e] if plan_k[e] == 0 else hold, floor)
         tx = goal[e, 0] - px
         ty = goal[e, 1] - py
         dist_goal = math.sqrt(tx * tx + ty * ty)
@@ -304,11 +309,7 @@ def clear_step(
             e, px, py, ipos, ivel, mask, floor, v * math.cos(chi_g), v * math.sin(chi_g), horizon_g
         )
         if plan_k[e] == 0:  # every other check keeps halfway to the riding radius
-            for m in range(n_m):
-                rx = ipos[e, m, 0] - px
-                ry = ipos[e, m, 1] - py
-                dist = math.sqrt(rx * rx + ry * ry)
-                floor[m] = min(hold, dist) * (1.0 - 1e-9) - 1e-6
+            _fill_floor(e, px, py, ipos, hold, floor)
         if not clear:
             # between full plans, the committed edge of a straight or static intruder is
             # only tracked (NearOptimal._track); it must still exist, be (nearly) reached
