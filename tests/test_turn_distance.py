@@ -137,8 +137,25 @@ def test_leading_candidate_axis_broadcasts() -> None:
     assert d.shape == t.shape == (7, 6)
     for kk in range(7):
         d_k, t_k = least_distance_turn(r, v, a, np.broadcast_to(own[kk], (6, 2)), 120.0)
-        np.testing.assert_allclose(d[kk], d_k, rtol=1e-12, atol=1e-9)
-        np.testing.assert_allclose(t[kk], t_k, atol=1e-5)  # grids differ by batch size
+        np.testing.assert_array_equal(d[kk], d_k)
+        np.testing.assert_array_equal(t[kk], t_k)
+
+
+def test_a_pair_answers_the_same_alone_and_in_any_batch() -> None:
+    # (each pair's grid is its own: a guidance law flies an encounter the same way
+    # alone and in a campaign)
+    r, v, a, o = _encounters(60, 17)
+    a[::5] = 0.0  # straight pairs among turning ones
+    horizon = np.random.default_rng(17).uniform(0.0, 300.0, 60)
+    horizon[::7] = np.inf
+    d, t = least_distance_turn(r, v, a, o, horizon)
+    for e in range(60):
+        d_e, t_e = least_distance_turn(r[e], v[e], a[e], o[e], horizon[e])
+        assert (d_e, t_e) == (d[e], t[e])
+    half = slice(0, 60, 2)
+    d_h, t_h = least_distance_turn(r[half], v[half], a[half], o[half], horizon[half])
+    np.testing.assert_array_equal(d_h, d[half])
+    np.testing.assert_array_equal(t_h, t[half])
 
 
 def test_scalar_in_scalar_out() -> None:

@@ -14,9 +14,10 @@ Method
 ------
 With ``g = d^2 / 2``: ``g' = q . q'``, ``g'' = |q'|^2 + q . q''``.
 
-1. *Grid.* ``k`` equal cells over ``[0, H]`` (the same ``k`` for the batch, from
-   the largest turn per cell and sag ``A h^2 / 8`` needed, ``A = |a|``); the closed
-   form gives ``g``, ``g'``, ``g''`` at the nodes.
+1. *Grid.* ``k`` equal cells over ``[0, H]`` (each pair's own ``k``, a power of two
+   from the largest turn per cell and sag ``A h^2 / 8`` allowed, ``A = |a|``, and
+   never fewer than 16; pairs with the same ``k`` are evaluated together); the
+   closed form gives ``g``, ``g'``, ``g''`` at the nodes.
 2. *Bound every cell.* On a cell of length ``h`` the cubic Hermite interpolant of
    ``(g, g')`` at its two nodes is within ``M4 h^4 / 384`` of ``g`` (``M4`` bounds
    ``|g''''| = |3 |q''|^2 + 4 q' . q''' + q . q''''|``, and for a constant turn
@@ -41,8 +42,11 @@ closed form), hence never below the true minimum, and not above it by more than
 that :data:`MAX_CELLS` cells still turn by more than about a radian each (over
 ``[0, H]``, ``|w| H`` beyond a few thousand radians): there ``d_min`` is the best
 distance found, an upper bound. A pair whose motion is straight (``a = 0`` or
-``V = 0``) has a quadratic ``g``, which the first grid resolves exactly; a batch
-that is straight throughout takes the closed form.
+``V = 0``) has a quadratic ``g`` and takes the closed form.
+
+A pair's answer depends on that pair alone: the same bits whether it is solved
+alone or in a batch of any size or make-up (so a guidance law that calls this
+flies an encounter the same way alone and in a campaign).
 
 Turn rates are clamped to :data:`MAX_TURN_RATE` (a pair whose speed is so small
 that ``a / V`` is larger circles within ``2 V / MAX_TURN_RATE`` of its centre, so
@@ -54,7 +58,7 @@ span beyond which the pair gets no closer than its current range
 from __future__ import annotations
 
 from functools import lru_cache
-from math import ceil, isfinite
+from math import isfinite
 from typing import Any
 
 import numpy as np
@@ -75,11 +79,9 @@ MAX_TURN_RATE = 1e4
 """Turn rates are clamped to this, rad/s."""
 INF_HORIZON = 3600.0
 """Cap on the span searched for an infinite horizon, s."""
-_MIN_CELLS = 4
+_FIRST_CELLS = 16  # fewest cells of a pair's first grid
 _TURN_PER_CELL = 0.5  # largest heading change of the intruder over one cell, rad
 _SAG = 50.0  # largest A h^2 / 8 of a cell of the first grid, m
-_SMALL_CELLS = 128  # most cells of a small batch's first grid
-_NODE_BUDGET = 1024  # ... which has at most about this many nodes in all
 _REFINE = 4  # each refinement divides the cells by this
 _BLOCK = 1 << 16  # grid nodes x pairs evaluated at once (larger batches go in blocks)
 _TINY_RATE = 1e-150  # added to w (with its sign): 2 / w stays finite, the arc stays exact
@@ -123,16 +125,16 @@ def _evaluate(
     return q, vi - own, vi
 
 
-def _cells(span: FloatArray, rate: FloatArray, accel: FloatArray, n: int) -> int:
-    """Cells of the first grid.
+def _cells(span: FloatArray, rate: FloatArray, accel: FloatArray) -> NDArray[np.intp]:
+    """Cells of each pair's first grid: a power of two in ``[_FIRST_CELLS, MAX_CELLS]``.
 
-    Every pair turns by at most ``_TURN_PER_CELL`` and sags by at most ``_SAG``
-    per cell; a small batch, where the fixed cost of the calls dominates, gets
-    up to ``_NODE_BUDGET / n`` cells, so that a second pass is rarely needed.
+    Enough that the pair turns by at most ``_TURN_PER_CELL`` and sags by at most
+    ``_SAG`` per cell. A pair's grid depends on that pair alone, never on the
+    others in its batch, so its answer is the same alone or in any batch.
     """
     per_cell = np.maximum(rate * (1.0 / _TURN_PER_CELL), np.sqrt(accel * (1.0 / (8.0 * _SAG))))
-    need = max(float((span * per_cell).max()), min(_SMALL_CELLS, _NODE_BUDGET // max(n, 1)))
-    return int(min(max(ceil(need), _MIN_CELLS), MAX_CELLS))
+    need = np.minimum(np.maximum(span * per_cell, _FIRST_CELLS), MAX_CELLS)
+    return np.exp2(np.ceil(np.log2(need))).astype(np.intp)
 
 
 @lru_cache(maxsize=32)
@@ -288,19 +290,27 @@ def _solve_all(
     span: FloatArray,
     tol: float,
 ) -> tuple[FloatArray, FloatArray]:
-    """The first grid for all pairs, then finer grids for the uncertified ones."""
+    """Each pair's first grid, then finer grids for the uncertified ones.
+
+    Pairs with the same number of cells are solved together, one call per number.
+    """
     arate = np.abs(rate)
-    k = _cells(span, arate, speed * arate, r.shape[0])
-    g, t, ok = _solve_blocks(r, vel, own, rate, speed, span, k, tol)
-    while k < MAX_CELLS and not ok.all():
-        idx = np.flatnonzero(~ok)
-        k = min(k * _REFINE, MAX_CELLS)
-        sub = (r[idx], vel[idx], own[idx], rate[idx], speed[idx], span[idx])
-        g_s, t_s, ok_s = _solve_blocks(*sub, k, tol)
-        better = g_s <= g[idx]
-        g[idx] = np.where(better, g_s, g[idx])
-        t[idx] = np.where(better, t_s, t[idx])
-        ok[idx] = ok_s
+    k = _cells(span, arate, speed * arate)
+    n = r.shape[0]
+    g, t, ok = np.full(n, np.inf), np.zeros(n), np.zeros(n, dtype=bool)
+    todo = np.arange(n)
+    while todo.size:
+        k_todo = k[todo]
+        for cells in np.unique(k_todo):
+            idx = todo[k_todo == cells]
+            sub = (r[idx], vel[idx], own[idx], rate[idx], speed[idx], span[idx])
+            g_s, t_s, ok_s = _solve_blocks(*sub, int(cells), tol)
+            better = g_s <= g[idx]
+            g[idx] = np.where(better, g_s, g[idx])
+            t[idx] = np.where(better, t_s, t[idx])
+            ok[idx] = ok_s
+        todo = np.flatnonzero(~ok & (k < MAX_CELLS))
+        k[todo] = np.minimum(k[todo] * _REFINE, MAX_CELLS)
     return g, t
 
 
@@ -388,16 +398,17 @@ def least_distance_turn(
         raise InputError("must be >= 0 (s)", field="horizon", value=float(span.min()))
     if not isfinite(abs(complex(r.sum() + vel.sum() + own.sum())) + float(a.sum())):
         _diagnose(r, vel, own, a)  # (or a sum too large: then this passes)
-    if not a.any():
-        g, t = _straight(r, vel - own, span)
+    # (each pair on its own: a straight one in closed form, a turning one on its own grid)
+    speed = np.abs(vel)
+    turns = (a != 0.0) & (speed > 0.0)
+    if turns.size and turns.all():
+        g, t = _turning(r, vel, own, a, speed, span, tol)
     else:
-        speed = np.abs(vel)
-        rate = np.divide(a, speed, out=np.zeros_like(a), where=speed > 0.0)
-        rate = np.minimum(np.maximum(rate, -MAX_TURN_RATE, out=rate), MAX_TURN_RATE, out=rate)
-        rate += np.copysign(_TINY_RATE, rate)
-        if span.max() == np.inf:
-            span = _finite_span(r, vel, own, a, span)
-        g, t = _solve_all(r, vel, own, rate, speed, span, tol)
+        g, t = _straight(r, vel - own, span)
+        if turns.any():
+            idx = np.flatnonzero(turns)
+            sub = (r[idx], vel[idx], own[idx], a[idx], speed[idx], span[idx])
+            g[idx], t[idx] = _turning(*sub, tol)
     d = np.sqrt(2.0 * g)
     if not np.isfinite(d.sum()):
         _diagnose(r, vel, own, a)
@@ -405,6 +416,24 @@ def least_distance_turn(
     if not shape:
         return d[0], t[0]
     return d.reshape(shape), t.reshape(shape)
+
+
+def _turning(
+    r: ComplexArray,
+    vel: ComplexArray,
+    own: ComplexArray,
+    a: FloatArray,
+    speed: FloatArray,
+    span: FloatArray,
+    tol: float,
+) -> tuple[FloatArray, FloatArray]:
+    """``(g_min, t_min)`` of turning pairs (``a != 0``, ``speed > 0``) on their grids."""
+    rate = a / speed
+    rate = np.minimum(np.maximum(rate, -MAX_TURN_RATE, out=rate), MAX_TURN_RATE, out=rate)
+    rate += np.copysign(_TINY_RATE, rate)
+    if span.max() == np.inf:
+        span = _finite_span(r, vel, own, a, span)
+    return _solve_all(r, vel, own, rate, speed, span, tol)
 
 
 def _finite_span(
