@@ -88,3 +88,27 @@ def test_state_and_least_distance_follow_the_cosine_model() -> None:
     # within 5 cm of the dense minimum (the parabola may land either side of it)
     np.testing.assert_allclose(d, dense.min(axis=0), atol=0.05)
     np.testing.assert_allclose(t, times[np.argmin(dense, axis=0)], atol=0.05)
+
+
+def test_a_row_answers_the_same_alone_and_in_any_batch() -> None:
+    # (each row its own panels and samples: an encounter is flown the same way alone
+    # and in a campaign)
+    rng = np.random.default_rng(3)
+    n = 30
+    r = rng.normal(0.0, 5000.0, (n, 2))
+    v = rng.normal(0.0, 80.0, (n, 2))
+    amp, omega = rng.uniform(0.1, 2.0, n), rng.uniform(0.01, 0.3, n)
+    phase = rng.uniform(-np.pi, np.pi, n)
+    own = rng.normal(0.0, 70.0, (n, 2))
+    tau = rng.uniform(0.0, 200.0, n)
+    horizon = rng.uniform(0.0, 300.0, n)
+    p, vel = weave_state(r, v, amp, omega, phase, tau)
+    d, t = least_distance_weave(r, v, amp, omega, phase, own, horizon)
+    for e in range(n):
+        one = slice(e, e + 1)
+        p_e, v_e = weave_state(r[one], v[one], amp[one], omega[one], phase[one], tau[one])
+        d_e, t_e = least_distance_weave(
+            r[one], v[one], amp[one], omega[one], phase[one], own[one], horizon[one]
+        )
+        np.testing.assert_array_equal(np.concatenate([p_e[0], v_e[0]]), np.r_[p[e], vel[e]])
+        assert (d_e[0], t_e[0]) == (d[e], t[e])

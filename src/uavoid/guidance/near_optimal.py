@@ -905,9 +905,11 @@ class NearOptimal:
         n, m = acc.shape
         k = tau.shape[1]
         weaves = np.zeros(acc.shape, dtype=bool) if wave is None else wave.omega > 0.0
+        # straight and static intruders straight on (in every batch: an encounter's
+        # prediction does not depend on the others flown with it)
+        line = r[:, None, :, :] + v[:, None, :, :] * tau[:, :, None, None]
         if not acc.any() and not weaves.any():  # all straight or static: no turn model
-            pos = r[:, None, :, :] + v[:, None, :, :] * tau[:, :, None, None]
-            return pos, np.broadcast_to(v[:, None, :, :], pos.shape)
+            return line, np.broadcast_to(v[:, None, :, :], line.shape)
         model = Turn.from_state(
             np.broadcast_to(r[:, None], (n, k, m, 2)).reshape(-1, 2),
             np.broadcast_to(v[:, None], (n, k, m, 2)).reshape(-1, 2),
@@ -921,6 +923,9 @@ class NearOptimal:
         vel = model.velocity(t_c)
         pos = model.position(t_c) + vel * (t - t_c)[:, None]
         pos, vel = pos.reshape(n, k, m, 2), vel.reshape(n, k, m, 2)
+        straight = ((acc == 0.0) & ~weaves)[:, None, :, None]
+        pos = np.where(straight, line, pos)
+        vel = np.where(straight, v[:, None, :, :], vel)
         if weaves.any() and wave is not None:
             ew, mw = np.nonzero(weaves)
             ew, mw = np.repeat(ew, k), np.repeat(mw, k)

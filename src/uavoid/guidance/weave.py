@@ -116,6 +116,13 @@ def parabola_vertex(
     return vertex, off, curved
 
 
+def _fractions(count: FloatArray) -> FloatArray:
+    """``j / count`` for ``j = 0 .. count`` per row (N, max count + 1), 1 past each row's count."""
+    j = np.arange(int(count.max()) + 1.0)[None, :]
+    out: FloatArray = np.minimum(j, count[:, None]) / count[:, None]
+    return out
+
+
 def _heading(
     psi0: FloatArray, gain: FloatArray, omega: FloatArray, phase: FloatArray, tau: FloatArray
 ) -> FloatArray:
@@ -183,8 +190,10 @@ def weave_state(
     position, velocity : (N, 2)
     """
     speed, psi0, gain = _parts(v, amp, omega)
-    panels = max(1, int(np.ceil(float(np.max(tau, initial=0.0)) / _PANEL_S)))
-    nodes = tau[:, None] * (np.arange(panels + 1) / panels)[None, :]
+    # each row its own panels (the last repeated: a panel of no width adds nothing), so
+    # a row's answer does not depend on the others in its batch
+    panels = np.maximum(np.ceil(tau / _PANEL_S), 1.0)
+    nodes = tau[:, None] * (_fractions(panels) if tau.size else np.zeros((0, 2)))
     pos = r + _displacement(psi0, speed, gain, omega, phase, nodes)[:, -1]
     head = _heading(psi0, gain, omega, phase, tau)
     vel = speed[:, None] * np.stack([np.cos(head), np.sin(head)], axis=-1)
@@ -214,15 +223,15 @@ def least_distance_weave(
     n = r.shape[0]
     if n == 0:
         return np.zeros(0), np.zeros(0)
-    samples = max(16, int(np.ceil(float(np.max(horizon)) / sample_s)))
+    # (each row its own samples, the last repeated, as in weave_state)
+    samples = np.maximum(np.ceil(horizon / sample_s), 16.0)
     speed, psi0, gain = _parts(v, amp, omega)
-    frac = np.arange(samples + 1) / samples
-    tau = horizon[:, None] * frac[None, :]
+    tau = horizon[:, None] * _fractions(samples)
     rel = r[:, None, :] + _displacement(psi0, speed, gain, omega, phase, tau)
     rel = rel - own_velocity[:, None, :] * tau[..., None]
     sq = np.sum(rel * rel, axis=-1)  # (N, S + 1)
-    j = np.argmin(sq, axis=1)
-    mid = np.clip(j, 1, samples - 1)
+    j = np.argmin(sq, axis=1)  # (the first of equal samples: never a repeated one)
+    mid = np.clip(j, 1, samples.astype(np.int64) - 1)
     rows = np.arange(n)
     g0, g1, g2 = sq[rows, mid - 1], sq[rows, mid], sq[rows, mid + 1]
     vertex, off, curved = parabola_vertex(g0, g1, g2)
