@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from uavoid.errors import InputError, UavoidError
 from uavoid.guidance.base import SIDE_LEFT, Command, Observation
 from uavoid.io.scenario_file import builtin_ids, load_scenario
-from uavoid.motion import Static, Straight, Turn
+from uavoid.motion import CosineTurn, Static, Straight, Turn
 from uavoid.scenario import Intruder, Scenario
 from uavoid.sim import METRIC_KEYS, BatchResult, simulate
 from uavoid.sim.simulator import _arc, _closest_to_goal, _inside_fraction, _Traffic
@@ -236,6 +236,46 @@ def test_batch_equals_a_loop_of_singles() -> None:
     short = int(batch.n_samples[-2])
     assert short < batch.x.shape[0]
     assert (batch.x[short - 1 :, -2] == batch.x[short - 1, -2]).all()
+
+
+def test_an_encounter_flies_the_same_bits_alone_and_in_a_batch() -> None:
+    # (the random suite's static, straight, turning and weaving intruders, under the
+    # near-optimal law with its turning least distances and weave fits: a campaign's
+    # row is what the encounter gives when it is flown on its own)
+    from uavoid.guidance.near_optimal import NearOptimal
+    from uavoid.suite import random_suite
+
+    kinds = set()
+    suite = [dataclasses.replace(s, max_time=25.0) for s in random_suite(10, seed=1)]
+    for s in suite:
+        kinds |= {type(i.motion).__name__ for i in s.intruders}
+    assert {"CosineTurn", "Turn", "Static"} <= kinds
+    batch = simulate(suite, NearOptimal())
+    for e, s in enumerate(suite):
+        one, many = simulate(s, NearOptimal()).single(), batch[e]
+        for name in ("x", "y", "psi", "u", "intruder_x", "intruder_y"):
+            np.testing.assert_array_equal(getattr(many, name), getattr(one, name), name)
+
+
+def test_merged_weaving_intruders_keep_their_own_bits() -> None:
+    rng = np.random.default_rng(5)
+    models = [
+        CosineTurn(rng.uniform(-5e3, 5e3, 2), rng.uniform(-3, 3), rng.uniform(50, 200),
+                   rng.uniform(-2, 2), rng.uniform(30, 300), rng.uniform(-3, 3))
+        for _ in range(9)
+    ]  # fmt: skip
+    scenarios = [
+        make(intruders=(Intruder("w", m),), name=f"e{k}", goal=(0.0, 1e5))
+        for k, m in enumerate(models)
+    ]
+    traffic = _Traffic.build(scenarios)
+    alone = [_Traffic.build([s]) for s in scenarios]
+    for t in (0.0, 3.1, 77.7, 250.0, 1234.5, 41.0):
+        pos, vel, _ = traffic.state(t)
+        for e, single in enumerate(alone):
+            p1, v1, _ = single.state(t)
+            np.testing.assert_array_equal(pos[e, 0], p1[0, 0])
+            np.testing.assert_array_equal(vel[e, 0], v1[0, 0])
 
 
 def test_determinism() -> None:

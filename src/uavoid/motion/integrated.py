@@ -25,6 +25,7 @@ the threads will use.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -93,7 +94,8 @@ class HeadingIntegrated:
     speed : (n,) ndarray
         Ground speeds, m/s.
     step : float
-        Largest quadrature panel, s (common to all intruders).
+        Largest quadrature panel, s (common to all intruders): :data:`MAX_STEP`
+        halved until the fastest turns by at most :data:`PANEL_ANGLE` across it.
     """
 
     name: ClassVar[str]
@@ -103,6 +105,14 @@ class HeadingIntegrated:
     step: float
     _breaks: FloatArray = field(repr=False)
     _table: _Table = field(repr=False)
+
+    @property
+    def merge_key(self) -> tuple[float, bytes]:
+        """Models with equal keys merge (``concatenate``) without changing a value.
+
+        They share the table's nodes: the same step and breakpoints.
+        """
+        return self.step, self._breaks.tobytes()
 
     def _setup(
         self,
@@ -119,7 +129,10 @@ class HeadingIntegrated:
         ``|psidot|`` plus the angular frequency of any forcing. ``breakpoints``
         are the times where ``psi`` is not smooth; they become table nodes.
         """
-        step = MAX_STEP if max_rate <= 0.0 else min(MAX_STEP, PANEL_ANGLE / max_rate)
+        # (MAX_STEP halved until it is short enough: models of nearby rates share a step,
+        # and so a table, see merge_key)
+        halvings = math.ceil(math.log2(MAX_STEP * max_rate / PANEL_ANGLE)) if max_rate > 0.0 else 0
+        step = MAX_STEP / 2.0 ** max(halvings, 0)
         object.__setattr__(self, "position0", position0)
         object.__setattr__(self, "heading0", heading0)
         object.__setattr__(self, "speed", speed)
@@ -174,7 +187,13 @@ class HeadingIntegrated:
         shape = (-1,) + (1,) * np.ndim(half)
         s = mid + half * _GL_X.reshape(shape)
         v = self._velocity(s)
-        return np.tensordot(_GL_W, v, axes=(0, 0)) * half[..., None]
+        # (the weighted sum term by term, not a BLAS dot, whose order of summation, and
+        # so whose last bit, depends on how many intruders are evaluated together)
+        total = _GL_W[0] * v[0]
+        for w, vi in zip(_GL_W[1:], v[1:], strict=True):
+            total += w * vi
+        out: FloatArray = total * half[..., None]
+        return out
 
     def _new_nodes(self, a: float, b: float) -> FloatArray:
         """Sorted nodes strictly inside ``(a, b)`` plus ``b``: grid points and breakpoints."""
@@ -205,7 +224,10 @@ class HeadingIntegrated:
             self._check_size(len(tab.nodes) + (hi - top) / h + len(self._breaks), hi)
             new = self._new_nodes(top, max(hi, h * np.ceil(hi / h)))
             inc = self._panels(np.concatenate([[top], new]))
-            tab.cum = np.concatenate([tab.cum, tab.cum[-1] + np.cumsum(inc, axis=0)])
+            # (summed on from the last node, one panel at a time: the same bits however
+            # the table has been extended, so a model alone and merged agree)
+            more = np.cumsum(np.concatenate([tab.cum[-1:], inc]), axis=0)[1:]
+            tab.cum = np.concatenate([tab.cum, more])
             tab.nodes = np.concatenate([tab.nodes, new])
         if lo < tab.nodes[0]:
             bottom = float(tab.nodes[0])
@@ -215,7 +237,7 @@ class HeadingIntegrated:
             start = min(lo, h * np.floor(lo / h))
             new = np.concatenate([[start], self._new_nodes(start, bottom)[:-1]])
             inc = self._panels(np.concatenate([new, [bottom]]))
-            before = tab.cum[0] - np.cumsum(inc[::-1], axis=0)[::-1]
+            before = np.cumsum(np.concatenate([tab.cum[:1], -inc[::-1]]), axis=0)[1:][::-1]
             tab.cum = np.concatenate([before, tab.cum])
             tab.nodes = np.concatenate([new, tab.nodes])
 

@@ -126,6 +126,14 @@ class Track:
         cross = v[..., 0] * a[..., 1] - v[..., 1] * a[..., 0]
         return np.where(speed > 0.0, cross / np.where(speed > 0.0, speed, 1.0), 0.0)
 
+    @property
+    def merge_key(self) -> bytes:
+        """Tracks with equal keys merge (``concatenate``) without changing a value.
+
+        They are on the same sample times, so no cubic is re-expanded.
+        """
+        return self.times.tobytes()
+
     @classmethod
     def concatenate(cls, models: Sequence[Track]) -> Track:
         """One model of all the intruders of ``models``, in order (the simulator batches with it).

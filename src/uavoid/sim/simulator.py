@@ -9,10 +9,17 @@ models) and returns a turn rate, held over the step. The ownship is advanced
 exactly: for a constant ``u`` it flies a circular arc,
 ``p += V h sinc(u h / 2) (cos, sin)(psi + u h / 2)``, ``psi += u h``.
 Intruders are evaluated from their exact models at absolute time ``t``: all
-encounters' intruders are flattened into one model per kind (static,
-straight/turn, and any model class with a ``concatenate`` class method),
-evaluated once per step, and scattered into ``(E, M)`` arrays padded to the
-largest intruder count ``M`` with a mask.
+encounters' intruders are flattened into few models (static; straight;
+turning; and, for a model class with a ``concatenate`` class method, one per
+``merge_key``), evaluated once per step, and scattered into ``(E, M)`` arrays
+padded to the largest intruder count ``M`` with a mask.
+
+An encounter is flown the same way, to the last bit, alone and in any batch:
+intruders are only merged where merging changes no value, and the laws'
+per-encounter arithmetic does not depend on the other encounters (the turning
+least distance and the weave prediction size their grids per pair). So a
+campaign's row is what the encounter gives on its own, and any encounter of a
+campaign can be flown again alone, plotted and diagnosed.
 
 Each encounter ends on its own and is then frozen, the loop running while any
 is active:
@@ -342,7 +349,7 @@ def _group(kind: Any, members: list[Any]) -> Any:
     """One evaluator for several one-intruder models of the same kind."""
     if kind == "static":
         return _StaticGroup(_freeze(np.concatenate([m.position0 for m in members])))
-    if kind == "turn":
+    if kind in ("straight", "turn"):
         p0 = np.concatenate([m.position0 for m in members])
         heading = np.concatenate([m.heading0 for m in members])
         speed = np.concatenate([m.speed for m in members])
@@ -352,18 +359,27 @@ def _group(kind: Any, members: list[Any]) -> Any:
             return _StraightGroup(_freeze(p0), _freeze(v))
         rate = np.concatenate([m.turn_rate for m in members])
         return _TurnGroup(p0, heading, speed, rate, _freeze(accel))
-    if isinstance(kind, tuple):
-        return members[0]
-    return kind.concatenate(members)
+    if kind[0] == "merge":
+        return kind[1].concatenate(members)
+    return members[0]
 
 
 def _kind(part: MotionModel, j: int) -> Any:
+    """The key of the evaluator ``part`` joins.
+
+    Only models that give every intruder the same values alone and merged share
+    one: straight and turning intruders apart (the chord form of a turn is not
+    ``p0 + v t`` to the last bit), and a model with a ``concatenate`` only with
+    others of the same ``merge_key`` (a table-integrated model: the same step and
+    breakpoints; a track: the same sample times). So an encounter is flown the same
+    way alone and in any batch.
+    """
     if type(part) is Static:
         return "static"
-    if type(part) in (Turn, Straight):
-        return "turn"
+    if isinstance(part, Turn) and type(part) in (Turn, Straight):
+        return "straight" if not np.any(part.accel) else "turn"
     if callable(getattr(type(part), "concatenate", None)):
-        return type(part)
+        return ("merge", type(part), getattr(part, "merge_key", None))
     return ("single", j)
 
 
