@@ -118,7 +118,7 @@ def parabola_vertex(
 
 def _fractions(count: FloatArray) -> FloatArray:
     """``j / count`` for ``j = 0 .. count`` per row (N, max count + 1), 1 past each row's count."""
-    j = np.arange(int(count.max()) + 1.0)[None, :]
+    j = np.arange(int(count.max(initial=1.0)) + 1.0)[None, :]
     out: FloatArray = np.minimum(j, count[:, None]) / count[:, None]
     return out
 
@@ -193,7 +193,7 @@ def weave_state(
     # each row its own panels (the last repeated: a panel of no width adds nothing), so
     # a row's answer does not depend on the others in its batch
     panels = np.maximum(np.ceil(tau / _PANEL_S), 1.0)
-    nodes = tau[:, None] * (_fractions(panels) if tau.size else np.zeros((0, 2)))
+    nodes = tau[:, None] * _fractions(panels)
     pos = r + _displacement(psi0, speed, gain, omega, phase, nodes)[:, -1]
     head = _heading(psi0, gain, omega, phase, tau)
     vel = speed[:, None] * np.stack([np.cos(head), np.sin(head)], axis=-1)

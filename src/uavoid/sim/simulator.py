@@ -353,10 +353,10 @@ def _group(kind: Any, members: list[Any]) -> Any:
         p0 = np.concatenate([m.position0 for m in members])
         heading = np.concatenate([m.heading0 for m in members])
         speed = np.concatenate([m.speed for m in members])
-        accel = np.concatenate([m.accel for m in members])
-        if not accel.any():
+        if kind == "straight":  # (every member's acceleration is 0: see _kind)
             v = speed[:, None] * np.stack([np.cos(heading), np.sin(heading)], axis=-1)
             return _StraightGroup(_freeze(p0), _freeze(v))
+        accel = np.concatenate([m.accel for m in members])
         rate = np.concatenate([m.turn_rate for m in members])
         return _TurnGroup(p0, heading, speed, rate, _freeze(accel))
     if kind[0] == "merge":
