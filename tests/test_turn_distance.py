@@ -9,6 +9,8 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+from uavoid.conflict import _turn_distance_kernel as kernel
+from uavoid.conflict import turn_distance
 from uavoid.conflict.exact import exact_conflict
 from uavoid.conflict.turn_distance import TOLERANCE, least_distance_turn
 from uavoid.errors import InputError
@@ -16,6 +18,7 @@ from uavoid.guidance.cone import hmd_straight
 from uavoid.motion.base import Turn
 
 TOL = TOLERANCE + 1e-9  # the certified accuracy, plus rounding
+NEEDS_NUMBA = pytest.mark.skipif(not kernel.AVAILABLE, reason="numba is not installed")
 
 
 def _encounters(n: int, seed: int) -> tuple[np.ndarray, ...]:
@@ -141,19 +144,25 @@ def test_leading_candidate_axis_broadcasts() -> None:
         np.testing.assert_array_equal(t[kk], t_k)
 
 
-def test_a_pair_answers_the_same_alone_and_in_any_batch() -> None:
+COMPILED = [False, pytest.param(True, marks=NEEDS_NUMBA)]
+
+
+@pytest.mark.parametrize("compiled", COMPILED)
+def test_a_pair_answers_the_same_alone_and_in_any_batch(compiled: bool) -> None:
     # (each pair's grid is its own: a guidance law flies an encounter the same way
     # alone and in a campaign)
     r, v, a, o = _encounters(60, 17)
     a[::5] = 0.0  # straight pairs among turning ones
     horizon = np.random.default_rng(17).uniform(0.0, 300.0, 60)
     horizon[::7] = np.inf
-    d, t = least_distance_turn(r, v, a, o, horizon)
+    d, t = least_distance_turn(r, v, a, o, horizon, compiled=compiled)
     for e in range(60):
-        d_e, t_e = least_distance_turn(r[e], v[e], a[e], o[e], horizon[e])
+        d_e, t_e = least_distance_turn(r[e], v[e], a[e], o[e], horizon[e], compiled=compiled)
         assert (d_e, t_e) == (d[e], t[e])
     half = slice(0, 60, 2)
-    d_h, t_h = least_distance_turn(r[half], v[half], a[half], o[half], horizon[half])
+    d_h, t_h = least_distance_turn(
+        r[half], v[half], a[half], o[half], horizon[half], compiled=compiled
+    )
     np.testing.assert_array_equal(d_h, d[half])
     np.testing.assert_array_equal(t_h, t[half])
 
@@ -229,3 +238,56 @@ def test_bad_input_names_the_field(kwargs: dict, field: str) -> None:
     args.update(kwargs)
     with pytest.raises(InputError, match=field):
         least_distance_turn(**args)
+
+
+def _same_bits(r, v, a, o, h) -> None:  # type: ignore[no-untyped-def]
+    d0, t0 = least_distance_turn(r, v, a, o, h, compiled=False)
+    d1, t1 = least_distance_turn(r, v, a, o, h, compiled=True)
+    np.testing.assert_array_equal(d1, d0)
+    np.testing.assert_array_equal(t1, t0)
+
+
+@NEEDS_NUMBA
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_compiled_solver_gives_the_numpy_bits(seed: int) -> None:
+    r, v, a, o = _encounters(2000, seed)
+    rng = np.random.default_rng(seed)
+    horizon = rng.uniform(0.0, 300.0, 2000)
+    horizon[::11] = np.inf
+    horizon[::13] = 0.0
+    a[::17] = rng.uniform(-1e3, 1e3, a[::17].shape)  # uncertified first grids: refined
+    a[::19] = rng.uniform(-1e-6, 1e-6, a[::19].shape)  # all but straight
+    a[::23] = 0.0  # straight pairs among them
+    _same_bits(r, v, a, o, horizon)
+
+
+@NEEDS_NUMBA
+@settings(max_examples=200, deadline=None)
+@given(
+    r=st.tuples(st.floats(-3e4, 3e4), st.floats(-3e4, 3e4)),
+    v=st.tuples(st.floats(-300.0, 300.0), st.floats(-300.0, 300.0)),
+    a=st.floats(-50.0, 50.0),
+    o=st.tuples(st.floats(-200.0, 200.0), st.floats(-200.0, 200.0)),
+    h=st.one_of(st.floats(0.0, 1000.0), st.just(np.inf)),
+)
+def test_the_compiled_solver_gives_the_numpy_bits_for_any_pair(r, v, a, o, h) -> None:  # type: ignore[no-untyped-def]
+    _same_bits(np.array(r), np.array(v), a, np.array(o), h)
+
+
+def test_the_compiled_solver_keeps_the_numpy_constants() -> None:
+    assert kernel._MAX_CELLS == turn_distance.MAX_CELLS
+    assert kernel._FIRST_CELLS == turn_distance._FIRST_CELLS
+    assert kernel._REFINE == turn_distance._REFINE
+    assert kernel._PER_TURN == 1.0 / turn_distance._TURN_PER_CELL
+    assert kernel._PER_SAG == 1.0 / (8.0 * turn_distance._SAG)
+
+
+def test_compiled_without_numba_is_an_input_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(kernel, "AVAILABLE", False)
+    monkeypatch.setattr(kernel, "_compiled", None)
+    with pytest.raises(InputError, match="numba") as err:
+        least_distance_turn([1000.0, 0.0], [0.0, 100.0], 2.0, [100.0, 0.0], 60.0, compiled=True)
+    assert err.value.field == "compiled"
+    # the default falls back to the numpy code
+    d, _ = least_distance_turn([1000.0, 0.0], [0.0, 100.0], 2.0, [100.0, 0.0], 60.0)
+    assert np.isfinite(d)

@@ -6,9 +6,13 @@ acceleration ``a`` (positive left, turn rate ``w = a / V``):
 ``q(t) = r + v t sinc(w t / 2) e^{i w t / 2} - o t`` in complex notation (the
 chord form of :class:`~uavoid.motion.Turn`). :func:`least_distance_turn` gives
 the global minimum of ``d = |q|`` over ``[0, H]`` (ends included) and where it
-is, for any number of pairs at once, with a fixed, small number of numpy calls
-(no Python loop over the pairs), so that it costs tens of microseconds for one
-pair and a few microseconds per pair in a batch.
+is, for any number of pairs at once. Where numba is installed (the ``fast``
+extra) the turning pairs are solved in one compiled loop
+(:mod:`uavoid.conflict._turn_distance_kernel`, about a microsecond a pair),
+otherwise by numpy calls on all the pairs of a grid size at once (no Python loop
+over the pairs); both give the same bits. The numpy code uses real arithmetic
+only: numpy's complex product and modulus may fuse a multiply with an add, or not,
+by the arrays' memory layout, which no compiled loop could follow.
 
 Method
 ------
@@ -45,8 +49,9 @@ distance found, an upper bound. A pair whose motion is straight (``a = 0`` or
 ``V = 0``) has a quadratic ``g`` and takes the closed form.
 
 A pair's answer depends on that pair alone: the same bits whether it is solved
-alone or in a batch of any size or make-up (so a guidance law that calls this
-flies an encounter the same way alone and in a campaign).
+alone or in a batch of any size or make-up, and compiled or not (so a guidance
+law that calls this flies an encounter the same way alone and in a campaign).
+Of two cells with equal bounds the first is refined, as ``np.argmin`` picks it.
 
 Turn rates are clamped to :data:`MAX_TURN_RATE` (a pair whose speed is so small
 that ``a / V`` is larger circles within ``2 V / MAX_TURN_RATE`` of its centre, so
@@ -64,6 +69,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uavoid.conflict import _turn_distance_kernel as _kernel
 from uavoid.errors import InputError
 
 __all__ = ["INF_HORIZON", "MAX_CELLS", "MAX_TURN_RATE", "TOLERANCE", "least_distance_turn"]
@@ -107,22 +113,26 @@ def _straight(
 
 
 def _evaluate(
-    t: FloatArray,
-    r: ComplexArray,
-    vel: ComplexArray,
-    own: ComplexArray,
-    half_rate: ComplexArray,
-    chord: FloatArray,
-) -> tuple[ComplexArray, ComplexArray, ComplexArray]:
-    """Relative position ``q``, relative velocity ``q'`` and intruder velocity at ``t``."""
-    e = np.exp(t * half_rate)  # e^{i w t / 2}
-    c = e.imag * chord  # t sinc(w t / 2)
-    p = e * vel
-    vi = p * e  # the intruder's velocity v e^{i w t}
-    q = c * p
-    q += r
-    q -= own * t
-    return q, vi - own, vi
+    t: FloatArray, pair: tuple[FloatArray, ...]
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Relative position ``q``, relative velocity ``q'`` and intruder velocity at ``t``.
+
+    ``pair`` is ``(rx, ry, vx, vy, ox, oy, half_rate, chord)``. Real arithmetic
+    only (numpy's complex product and modulus may fuse a multiply and an add, and do
+    so or not by memory layout), so that the compiled kernel gives the same bits.
+    """
+    rx, ry, vx, vy, ox, oy, half_rate, chord = pair
+    y = t * half_rate
+    ec = np.cos(y)  # e^{i w t / 2}
+    es = np.sin(y)
+    c = es * chord  # t sinc(w t / 2)
+    px = ec * vx - es * vy
+    py = ec * vy + es * vx
+    vix = px * ec - py * es  # the intruder's velocity v e^{i w t}
+    viy = px * es + py * ec
+    qx = c * px + rx - ox * t
+    qy = c * py + ry - oy * t
+    return qx, qy, vix - ox, viy - oy, vix, viy
 
 
 def _cells(span: FloatArray, rate: FloatArray, accel: FloatArray) -> NDArray[np.intp]:
@@ -130,11 +140,13 @@ def _cells(span: FloatArray, rate: FloatArray, accel: FloatArray) -> NDArray[np.
 
     Enough that the pair turns by at most ``_TURN_PER_CELL`` and sags by at most
     ``_SAG`` per cell. A pair's grid depends on that pair alone, never on the
-    others in its batch, so its answer is the same alone or in any batch.
+    others in its batch, so its answer is the same alone or in any batch. (The
+    least power of two not below the need, found exactly by ``frexp``.)
     """
     per_cell = np.maximum(rate * (1.0 / _TURN_PER_CELL), np.sqrt(accel * (1.0 / (8.0 * _SAG))))
-    need = np.minimum(np.maximum(span * per_cell, _FIRST_CELLS), MAX_CELLS)
-    return np.exp2(np.ceil(np.log2(need))).astype(np.intp)
+    need = np.minimum(np.maximum(span * per_cell, float(_FIRST_CELLS)), float(MAX_CELLS))
+    mant, expo = np.frexp(need)
+    return np.ldexp(1.0, expo - (mant == 0.5)).astype(np.intp)
 
 
 @lru_cache(maxsize=32)
@@ -144,48 +156,37 @@ def _nodes(k: int) -> FloatArray:
     return nodes
 
 
-def _solve(
-    r: ComplexArray,
-    vel: ComplexArray,
-    own: ComplexArray,
-    rate: FloatArray,
-    speed: FloatArray,
-    span: FloatArray,
-    k: int,
-    tol: float,
-) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
-    """``(g_min, t_min, certified)`` for 1-d arrays of pairs on a ``k``-cell grid."""
+def _solve(pair: tuple[FloatArray, ...], k: int, tol: float) -> tuple[FloatArray, ...]:
+    """``(g_min, t_min, certified)`` for 1-d arrays of pairs on a ``k``-cell grid.
+
+    ``pair`` is ``(rx, ry, vx, vy, ox, oy, rate, speed, span)``.
+    """
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return _solve_grid(r, vel, own, rate, speed, span, k, tol)
+        return _solve_grid(pair, k, tol)
 
 
-def _solve_grid(
-    r: ComplexArray,
-    vel: ComplexArray,
-    own: ComplexArray,
-    rate: FloatArray,
-    speed: FloatArray,
-    span: FloatArray,
-    k: int,
-    tol: float,
-) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
-    """:func:`_solve` without its ``errstate`` (divisions by 0 give values that are clipped)."""
-    n = r.shape[0]
-    half_rate = 0.5j * rate
-    chord = 2.0 / rate
+def _solve_grid(pair: tuple[FloatArray, ...], k: int, tol: float) -> tuple[FloatArray, ...]:
+    """:func:`_solve` without its ``errstate`` (divisions by 0 give values that are clipped).
+
+    Mirrored operation by operation in :mod:`uavoid.conflict._turn_distance_kernel`
+    (change both).
+    """
+    rx, ry, vx, vy, ox, oy, rate, speed, span = pair
+    n = rx.shape[0]
+    motion = (rx, ry, vx, vy, ox, oy, 0.5 * rate, 2.0 / rate)
     h = span / k
     arate = np.abs(rate)
     acc = speed * arate  # |q''|; |q'''| = acc |w|, |q''''| = acc w^2
-    aown = np.abs(own)
+    aown = np.sqrt(ox * ox + oy * oy)
     wmax = speed + aown  # >= |q'|
     hw = h * wmax
 
     # 1. grid: g = |q|^2 / 2 and h g' at the nodes
-    q, v, _ = _evaluate(_nodes(k) * h, r, vel, own, half_rate, chord)
-    qn = np.abs(q)
-    g = qn * qn
+    qx, qy, wx, wy, _, _ = _evaluate(_nodes(k) * h, motion)
+    g = qx * qx + qy * qy
+    qn = np.sqrt(g)
     g *= 0.5
-    g1 = (q.conj() * v).real
+    g1 = qx * wx + qy * wy
     g1 *= h
 
     # 2. least value of the cubic Hermite interpolant on every cell, s = (t - t_j) / h
@@ -212,27 +213,31 @@ def _solve_grid(
     # the interpolant is within h^4 / 384 that of g; max|q| <= max_j |q_j| + W h / 2
     err = (h**4 / 384.0) * acc * (3.0 * acc + arate * (4.0 * wmax + arate * (qn.max(0) + hw)))
 
-    # 3. one Newton step on the two cells of lowest bound, from the cubic's minimiser
+    # 3. one Newton step on the two cells of lowest bound (the first of equal ones), from
+    # the cubic's minimiser
     cols = np.arange(n)
-    pick = np.argpartition(low, 1, axis=0)[:2]
-    low_pick = low[pick, cols] - err
+    pick = np.empty((2, n), dtype=np.intp)
+    low_pick = np.empty((2, n))
+    for i in range(2):
+        pick[i] = np.argmin(low, axis=0)
+        low_pick[i] = low[pick[i], cols]
+        low[pick[i], cols] = np.inf
+    low_pick -= err
     lo = pick * h
     hi = np.minimum(lo + h, span)  # (k cells of span / k can end an ulp past span)
     tt = s[pick, cols] * h
     tt += lo
-    low[pick, cols] = np.inf
     rest = low.min(axis=0) - err
     for last in (False, True):
-        q, v, vi = _evaluate(tt, r, vel, own, half_rate, chord)
-        qc = q.conj()
-        slope = (qc * v).real
-        curv = (v * v.conj()).real
-        curv -= rate * (qc * vi).imag  # g'' = |q'|^2 + q . q'', q'' = i w v_i
+        qx, qy, wx, wy, vix, viy = _evaluate(tt, motion)
+        slope = qx * wx + qy * wy
+        curv = wx * wx + wy * wy
+        curv -= rate * (qx * viy - qy * vix)  # g'' = |q'|^2 + q . q'', q'' = i w v_i
         if last:
             break
         tt -= slope / np.maximum(curv, 1e-9)
         np.minimum(np.maximum(tt, lo, out=tt), hi, out=tt)
-    gg = (q * qc).real
+    gg = qx * qx + qy * qy
     gg *= 0.5
 
     # 4. certify. On the cell |g'''| = |3 q'.q'' + q.q'''| <= acc (3 |o| + |w| (|q| + W h)),
@@ -259,52 +264,36 @@ def _solve_grid(
     return g_min, np.where(second, tt[1], tt[0]), ok
 
 
-def _solve_blocks(
-    r: ComplexArray,
-    vel: ComplexArray,
-    own: ComplexArray,
-    rate: FloatArray,
-    speed: FloatArray,
-    span: FloatArray,
-    k: int,
-    tol: float,
-) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+def _solve_blocks(pair: tuple[FloatArray, ...], k: int, tol: float) -> tuple[FloatArray, ...]:
     """:func:`_solve` in blocks of at most ``_BLOCK`` grid nodes."""
-    n = r.shape[0]
+    n = pair[0].shape[0]
     step = max(1, _BLOCK // (k + 1))
     if n <= step:
-        return _solve(r, vel, own, rate, speed, span, k, tol)
+        return _solve(pair, k, tol)
     g, t, ok = np.empty(n), np.empty(n), np.empty(n, dtype=bool)
     for a in range(0, n, step):
         b = slice(a, a + step)
-        g[b], t[b], ok[b] = _solve(r[b], vel[b], own[b], rate[b], speed[b], span[b], k, tol)
+        g[b], t[b], ok[b] = _solve(tuple(x[b] for x in pair), k, tol)
     return g, t, ok
 
 
-def _solve_all(
-    r: ComplexArray,
-    vel: ComplexArray,
-    own: ComplexArray,
-    rate: FloatArray,
-    speed: FloatArray,
-    span: FloatArray,
-    tol: float,
-) -> tuple[FloatArray, FloatArray]:
+def _solve_all(pair: tuple[FloatArray, ...], tol: float) -> tuple[FloatArray, FloatArray]:
     """Each pair's first grid, then finer grids for the uncertified ones.
 
     Pairs with the same number of cells are solved together, one call per number.
+    ``pair`` is ``(rx, ry, vx, vy, ox, oy, rate, speed, span)``.
     """
+    rate, speed, span = pair[6:]
     arate = np.abs(rate)
     k = _cells(span, arate, speed * arate)
-    n = r.shape[0]
+    n = rate.shape[0]
     g, t, ok = np.full(n, np.inf), np.zeros(n), np.zeros(n, dtype=bool)
     todo = np.arange(n)
     while todo.size:
         k_todo = k[todo]
         for cells in np.unique(k_todo):
             idx = todo[k_todo == cells]
-            sub = (r[idx], vel[idx], own[idx], rate[idx], speed[idx], span[idx])
-            g_s, t_s, ok_s = _solve_blocks(*sub, int(cells), tol)
+            g_s, t_s, ok_s = _solve_blocks(tuple(x[idx] for x in pair), int(cells), tol)
             better = g_s <= g[idx]
             g[idx] = np.where(better, g_s, g[idx])
             t[idx] = np.where(better, t_s, t[idx])
@@ -322,6 +311,7 @@ def least_distance_turn(
     horizon: ArrayLike,
     *,
     tol: float = TOLERANCE,
+    compiled: bool | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """Least distance over ``[0, horizon]`` between a straight ownship and a constant-turn intruder.
 
@@ -341,6 +331,13 @@ def least_distance_turn(
         closer than its current range (at most :data:`INF_HORIZON`).
     tol : float, optional
         Certified accuracy of the distance, m (see the module docstring).
+    compiled : bool or None, optional
+        Solve the turning pairs in compiled code (numba, the ``fast`` extra): the
+        same bits as the numpy code, in about a microsecond per pair. None (the
+        default) where numba is installed, False never, True always (an
+        :class:`~uavoid.errors.InputError` without numba). The first compiled call
+        of a process imports numba and loads the compiled code (a fraction of a
+        second; a few seconds the first time, while numba caches it on disk).
 
     All leading shapes broadcast (an extra leading axis of candidate ownship
     velocities costs one call for all of them).
@@ -399,16 +396,16 @@ def least_distance_turn(
     if not isfinite(abs(complex(r.sum() + vel.sum() + own.sum())) + float(a.sum())):
         _diagnose(r, vel, own, a)  # (or a sum too large: then this passes)
     # (each pair on its own: a straight one in closed form, a turning one on its own grid)
-    speed = np.abs(vel)
+    speed = np.sqrt(vel.real * vel.real + vel.imag * vel.imag)
     turns = (a != 0.0) & (speed > 0.0)
     if turns.size and turns.all():
-        g, t = _turning(r, vel, own, a, speed, span, tol)
+        g, t = _turning(r, vel, own, a, speed, span, tol, compiled)
     else:
         g, t = _straight(r, vel - own, span)
         if turns.any():
             idx = np.flatnonzero(turns)
             sub = (r[idx], vel[idx], own[idx], a[idx], speed[idx], span[idx])
-            g[idx], t[idx] = _turning(*sub, tol)
+            g[idx], t[idx] = _turning(*sub, tol, compiled)
     d = np.sqrt(2.0 * g)
     if not np.isfinite(d.sum()):
         _diagnose(r, vel, own, a)
@@ -426,6 +423,7 @@ def _turning(
     speed: FloatArray,
     span: FloatArray,
     tol: float,
+    compiled: bool | None,
 ) -> tuple[FloatArray, FloatArray]:
     """``(g_min, t_min)`` of turning pairs (``a != 0``, ``speed > 0``) on their grids."""
     rate = a / speed
@@ -433,7 +431,18 @@ def _turning(
     rate += np.copysign(_TINY_RATE, rate)
     if span.max() == np.inf:
         span = _finite_span(r, vel, own, a, span)
-    return _solve_all(r, vel, own, rate, speed, span, tol)
+    pair: tuple[FloatArray, ...] = tuple(
+        np.ascontiguousarray(x, dtype=float)
+        for x in (r.real, r.imag, vel.real, vel.imag, own.real, own.imag, rate, speed, span)
+    )
+    solver = _kernel.compiled_solver() if compiled is not False else None
+    if solver is None:
+        if compiled:
+            raise InputError("needs numba: pip install 'uavoid[fast]'", field="compiled")
+        return _solve_all(pair, tol)
+    g, t = np.empty(rate.shape[0]), np.empty(rate.shape[0])
+    solver(*pair, tol, g, t)
+    return g, t
 
 
 def _finite_span(
