@@ -7,11 +7,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from uavoid.errors import InputError
+from uavoid.guidance import _weave_kernel as kernel
+from uavoid.guidance import weave
 from uavoid.guidance.weave import fit_weave, least_distance_weave, weave_state
 from uavoid.motion.cosine import CosineTurn
 
 DT = 0.1
 LAG = 15
+NEEDS_NUMBA = pytest.mark.skipif(not kernel.AVAILABLE, reason="numba is not installed")
+COMPILED = [False, pytest.param(True, marks=NEEDS_NUMBA)]
 
 
 def _history(model: CosineTurn, t_now: float) -> np.ndarray:
@@ -90,7 +95,8 @@ def test_state_and_least_distance_follow_the_cosine_model() -> None:
     np.testing.assert_allclose(t, times[np.argmin(dense, axis=0)], atol=0.05)
 
 
-def test_a_row_answers_the_same_alone_and_in_any_batch() -> None:
+@pytest.mark.parametrize("compiled", COMPILED)
+def test_a_row_answers_the_same_alone_and_in_any_batch(compiled: bool) -> None:
     # (each row its own panels and samples: an encounter is flown the same way alone
     # and in a campaign)
     rng = np.random.default_rng(3)
@@ -102,13 +108,55 @@ def test_a_row_answers_the_same_alone_and_in_any_batch() -> None:
     own = rng.normal(0.0, 70.0, (n, 2))
     tau = rng.uniform(0.0, 200.0, n)
     horizon = rng.uniform(0.0, 300.0, n)
-    p, vel = weave_state(r, v, amp, omega, phase, tau)
-    d, t = least_distance_weave(r, v, amp, omega, phase, own, horizon)
+    p, vel = weave_state(r, v, amp, omega, phase, tau, compiled=compiled)
+    d, t = least_distance_weave(r, v, amp, omega, phase, own, horizon, compiled=compiled)
     for e in range(n):
         one = slice(e, e + 1)
-        p_e, v_e = weave_state(r[one], v[one], amp[one], omega[one], phase[one], tau[one])
-        d_e, t_e = least_distance_weave(
-            r[one], v[one], amp[one], omega[one], phase[one], own[one], horizon[one]
-        )
+        args = (r[one], v[one], amp[one], omega[one], phase[one])
+        p_e, v_e = weave_state(*args, tau[one], compiled=compiled)
+        d_e, t_e = least_distance_weave(*args, own[one], horizon[one], compiled=compiled)
         np.testing.assert_array_equal(np.concatenate([p_e[0], v_e[0]]), np.r_[p[e], vel[e]])
         assert (d_e[0], t_e[0]) == (d[e], t[e])
+
+
+@NEEDS_NUMBA
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_compiled_weave_gives_the_numpy_bits(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n = 400
+    r = rng.uniform(-15_000.0, 15_000.0, (n, 2))
+    v = rng.uniform(-150.0, 150.0, (n, 2))
+    v[::29] = 0.0  # a weave with no speed
+    amp, omega = rng.uniform(0.0, 3.0, n), rng.uniform(1e-5, 0.5, n)  # some below _MIN_OMEGA
+    phase = rng.uniform(-np.pi, np.pi, n)
+    own = rng.uniform(-100.0, 100.0, (n, 2))
+    tau = rng.uniform(0.0, 300.0, n)
+    tau[::7] = 0.0
+    tau[::11] = rng.uniform(0.0, 5.0, tau[::11].shape)  # fewer than 16 samples' worth
+    args = (r, v, amp, omega, phase)
+    for fast, slow in (
+        (weave_state(*args, tau, compiled=True), weave_state(*args, tau, compiled=False)),
+        (
+            least_distance_weave(*args, own, tau, 0.7, compiled=True),
+            least_distance_weave(*args, own, tau, 0.7, compiled=False),
+        ),
+    ):
+        for x, y in zip(fast, slow, strict=True):
+            np.testing.assert_array_equal(x, y)
+
+
+def test_the_compiled_weave_keeps_the_numpy_constants() -> None:
+    assert kernel._GL2 == weave._GL2
+    assert kernel._MIN_OMEGA == weave._MIN_OMEGA
+    assert kernel._PANEL_S == weave._PANEL_S
+
+
+def test_compiled_without_numba_is_an_input_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(kernel, "AVAILABLE", False)
+    monkeypatch.setattr(kernel, "_compiled", None)
+    one = (np.zeros((1, 2)), np.array([[100.0, 0.0]]), np.ones(1), np.full(1, 0.1), np.zeros(1))
+    with pytest.raises(InputError, match="numba") as err:
+        weave_state(*one, np.ones(1), compiled=True)
+    assert err.value.field == "compiled"
+    p, _ = weave_state(*one, np.ones(1))  # the default falls back to the numpy code
+    assert np.isfinite(p).all()

@@ -18,8 +18,13 @@ fails and the law keeps its constant-turn prediction.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
+
+from uavoid.errors import InputError
+from uavoid.guidance import _weave_kernel as _kernel
 
 __all__ = ["fit_weave", "least_distance_weave", "parabola_vertex", "weave_state"]
 
@@ -123,6 +128,17 @@ def _fractions(count: FloatArray) -> FloatArray:
     return out
 
 
+def _compiled(compiled: bool | None) -> tuple[Any, Any] | None:
+    kernel = _kernel.compiled() if compiled is not False else None
+    if kernel is None and compiled:
+        raise InputError("needs numba: pip install 'uavoid[fast]'", field="compiled")
+    return kernel
+
+
+def _contiguous(*arrays: FloatArray) -> tuple[FloatArray, ...]:
+    return tuple(np.ascontiguousarray(x, dtype=float) for x in arrays)
+
+
 def _heading(
     psi0: FloatArray, gain: FloatArray, omega: FloatArray, phase: FloatArray, tau: FloatArray
 ) -> FloatArray:
@@ -173,6 +189,8 @@ def weave_state(
     omega: FloatArray,
     phase: FloatArray,
     tau: FloatArray,
+    *,
+    compiled: bool | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """Position and velocity of weaving intruders ``tau`` seconds ahead.
 
@@ -184,11 +202,20 @@ def weave_state(
         The weave ``a(t) = amp cos(omega t + phase)`` from now (``omega > 0``).
     tau : (N,)
         Seconds ahead, >= 0.
+    compiled : bool or None, optional
+        Compute in compiled code (numba, the ``fast`` extra; the same bits as the
+        numpy code): None (the default) where numba is installed, False never, True
+        always (an :class:`~uavoid.errors.InputError` without numba).
 
     Returns
     -------
     position, velocity : (N, 2)
     """
+    kernel = _compiled(compiled)
+    if kernel is not None:
+        pos, vel = np.empty((tau.shape[0], 2)), np.empty((tau.shape[0], 2))
+        kernel[0](*_contiguous(r, v, amp, omega, phase, tau), pos, vel)
+        return pos, vel
     speed, psi0, gain = _parts(v, amp, omega)
     # each row its own panels (the last repeated: a panel of no width adds nothing), so
     # a row's answer does not depend on the others in its batch
@@ -209,6 +236,8 @@ def least_distance_weave(
     own_velocity: FloatArray,
     horizon: FloatArray,
     sample_s: float = 1.0,
+    *,
+    compiled: bool | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """Least distance over ``[0, horizon]`` between a straight ownship and a weaving intruder.
 
@@ -218,11 +247,18 @@ def least_distance_weave(
     most ``sample_s`` apart, at least 16 intervals) and its least sample refined by
     the parabola through it and its neighbours (the lower of the two is kept): within
     4 cm of the true least distance at 1 s for intruders of the random suite.
-    Returns the distance and its time, (N,) each.
+    Returns the distance and its time, (N,) each. ``compiled`` as for
+    :func:`weave_state`.
     """
     n = r.shape[0]
     if n == 0:
         return np.zeros(0), np.zeros(0)
+    kernel = _compiled(compiled)
+    if kernel is not None:
+        d_k, t_k = np.empty(n), np.empty(n)
+        args = _contiguous(r, v, amp, omega, phase, own_velocity, horizon)
+        kernel[1](*args, float(sample_s), d_k, t_k)
+        return d_k, t_k
     # (each row its own samples, the last repeated, as in weave_state)
     samples = np.maximum(np.ceil(horizon / sample_s), 16.0)
     speed, psi0, gain = _parts(v, amp, omega)
