@@ -43,10 +43,12 @@ from typing import Any, ClassVar, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from uavoid.conflict import _turn_distance_kernel as _turn_kernel
 from uavoid.conflict.turn_distance import least_distance_turn
 from uavoid.conflict.turning import turn_circle
 from uavoid.errors import InputError
 from uavoid.guidance import _near_optimal_kernel as _kernel
+from uavoid.guidance import _weave_kernel
 from uavoid.guidance.base import Command, Observation, register_law, saturate
 from uavoid.guidance.cone import cone_edges, hmd_straight
 from uavoid.guidance.tangents import maneuver_paths
@@ -143,15 +145,17 @@ def _least_turn_then_straight(
     horizon: FloatArray,
     trust: FloatArray,
     straight: NDArray[np.bool_],
+    compiled: bool | None,
 ) -> tuple[FloatArray, FloatArray]:
     """Least distance and its time over ``[0, horizon]`` to a turn-then-straight intruder.
 
     ``r``, ``v``, ``vel`` (N, 2): intruder relative position and velocity, ownship
     velocity (flown straight); ``acc``, ``horizon``, ``trust`` (N,). The intruder
     keeps its constant turn for ``trust`` s; after that, where ``straight``, it
-    flies straight on (elsewhere the search stops at ``trust``).
+    flies straight on (elsewhere the search stops at ``trust``). ``compiled`` is
+    passed to :func:`~uavoid.conflict.turn_distance.least_distance_turn`.
     """
-    d, t = least_distance_turn(r, v, acc, vel, np.minimum(horizon, trust))
+    d, t = least_distance_turn(r, v, acc, vel, np.minimum(horizon, trust), compiled=compiled)
     d, t = np.array(d, dtype=float), np.array(t, dtype=float)
     more = straight & (horizon > trust)
     if more.any():
@@ -172,22 +176,25 @@ def _least_weave_then_straight(
     vel: FloatArray,
     horizon: FloatArray,
     trust: float,
+    compiled: bool | None,
 ) -> tuple[FloatArray, FloatArray]:
     """Least distance and its time over ``[0, horizon]`` to a weave-then-straight intruder.
 
     ``r``, ``v``, ``vel`` (N, 2) as for :func:`_least_turn_then_straight`; ``wave``
     (N,) each, from the time ``r`` holds. The intruder weaves for ``trust`` s and
-    then flies straight on.
+    then flies straight on. ``compiled`` is passed to the weave functions.
     """
     d, t = least_distance_weave(
-        r, v, wave.amp, wave.omega, wave.phase, vel, np.minimum(horizon, trust)
-    )
+        r, v, wave.amp, wave.omega, wave.phase, vel, np.minimum(horizon, trust),
+        compiled=compiled,
+    )  # fmt: skip
     more = horizon > trust
     if more.any():
         tt = np.full(int(more.sum()), trust)
         q, vq = weave_state(
-            r[more], v[more], wave.amp[more], wave.omega[more], wave.phase[more], tt
-        )
+            r[more], v[more], wave.amp[more], wave.omega[more], wave.phase[more], tt,
+            compiled=compiled,
+        )  # fmt: skip
         d2, t2 = hmd_straight(q - vel[more] * tt[:, None], vq - vel[more], horizon[more] - tt)
         closer = d2 < d[more]
         d[more] = np.where(closer, d2, d[more])
@@ -332,7 +339,8 @@ class NearOptimalParams:
     compiled : bool
         Take the steps on which every encounter's intruders fly straight or stand
         still and the goal bearing is clear, or the committed edge is only tracked,
-        in compiled code, where numba is installed (the ``fast`` extra; True). The
+        in compiled code, where numba is installed (the ``fast`` extra; True), and
+        the turning and weave least distances of the other steps too. The
         commands are those of the numpy code; False keeps the numpy code for every
         step.
     """
@@ -404,6 +412,11 @@ class NearOptimal:
         # (imports numba and loads the compiled step now, not inside a timed step)
         self._step = _kernel.compiled_clear_step() if base.compiled else None
         self._compiled = self._step is not None
+        # the compiled least distances and weave (None: where numba is installed)
+        self._fast: bool | None = None if self._compiled else False
+        if self._compiled:
+            _turn_kernel.compiled_solver()
+            _weave_kernel.compiled()
         self.reset(0)
 
     def reset(self, n_encounters: int) -> None:
@@ -785,6 +798,7 @@ class NearOptimal:
                     horizon[ec, kc],
                     trust,
                     straight,
+                    self._fast,
                 )
                 d[ec, kc, mc] = d_t
                 t[ec, kc, mc] = t_t
@@ -799,6 +813,7 @@ class NearOptimal:
                     vel[ew, kw],
                     horizon[ew, kw],
                     self.params.turn_horizon_s,
+                    self._fast,
                 )
                 d[ew, kw, mw] = d_w
                 t[ew, kw, mw] = t_w
@@ -933,8 +948,9 @@ class NearOptimal:
             tw = tau[ew, kw]
             t_w = np.minimum(tw, self.params.turn_horizon_s)
             p_w, v_w = weave_state(
-                r[ew, mw], v[ew, mw], wave.amp[ew, mw], wave.omega[ew, mw], wave.phase[ew, mw], t_w
-            )
+                r[ew, mw], v[ew, mw], wave.amp[ew, mw], wave.omega[ew, mw], wave.phase[ew, mw], t_w,
+                compiled=self._fast,
+            )  # fmt: skip
             pos[ew, kw, mw] = p_w + v_w * (tw - t_w)[:, None]
             vel[ew, kw, mw] = v_w
         return pos, vel
@@ -1217,6 +1233,7 @@ class NearOptimal:
                 a_t0[c, 0],
                 vel_c[ec, kc],
                 np.full(c.size, prm.turn_horizon_s),
+                compiled=self._fast,
             )
             t_turning[c] = t_ca
             w = np.flatnonzero(wave_t.omega[:, 0] > 0.0)
@@ -1231,6 +1248,7 @@ class NearOptimal:
                     wave_t.phase[w, 0] + om * tt[w],
                     vel_c[ew, kw],
                     np.full(w.size, prm.turn_horizon_s),
+                    compiled=self._fast,
                 )
             # only a closest approach inside the span searched: one at its end is no
             # approach at all (the search stopped), and the straight one stands
@@ -1612,15 +1630,16 @@ class NearOptimal:
                 v1 = model.velocity(t_c)
                 r1 = model.position(t_c) + v1 * (t1[c] - t_c)[:, None] - p1[c, 0]
                 d_t[c], _ = _least_turn_then_straight(
-                    r1, v1, model.accel, vel[c, 0], span[sel[c]], trust[sel[c]], st[c]
+                    r1, v1, model.accel, vel[c, 0], span[sel[c]], trust[sel[c]], st[c], self._fast
                 )
             w = np.flatnonzero(weaves[sel])
             if w.size:
                 ws = sel[w]
                 tw = t1[w]
                 r1, v1 = weave_state(
-                    r0[ws], v0[ws], wave.amp[ws], wave.omega[ws], wave.phase[ws], tw
-                )
+                    r0[ws], v0[ws], wave.amp[ws], wave.omega[ws], wave.phase[ws], tw,
+                    compiled=self._fast,
+                )  # fmt: skip
                 d_t[w], _ = _least_weave_then_straight(
                     r1 - p1[w, 0],
                     v1,
@@ -1628,6 +1647,7 @@ class NearOptimal:
                     vel[w, 0],
                     span[ws],
                     self.params.turn_horizon_s,
+                    self._fast,
                 )
             return np.asarray(d_t - need[sel])
 
