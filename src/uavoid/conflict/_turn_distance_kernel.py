@@ -28,11 +28,12 @@ import importlib.util
 import math
 import warnings
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["AVAILABLE", "compiled_solver", "solve_pairs"]
+__all__ = ["AVAILABLE", "compiled_solver", "solve_one", "solve_pairs", "work"]
 
 FloatArray = NDArray[np.float64]
 
@@ -42,7 +43,9 @@ _FIRST_CELLS = 16
 _REFINE = 4
 _PER_TURN = 1.0 / 0.5  # 1 / turn_distance._TURN_PER_CELL
 _PER_SAG = 1.0 / (8.0 * 50.0)  # 1 / (8 turn_distance._SAG)
-_HELPERS = ("_mn", "_mx", "_fmn", "_fmx", "_argmin", "_first_cells", "_solve_pair")
+_HELPERS = (
+    "_mn", "_mx", "_fmn", "_fmx", "_argmin", "_first_cells", "_solve_pair", "solve_one", "work",
+)  # fmt: skip
 _compiled: Callable[..., None] | None = None
 
 
@@ -68,7 +71,11 @@ def compiled_solver() -> Callable[..., None] | None:
         space = globals()
         for name in _HELPERS:  # called by their global names
             space[name] = numba.njit(cache=True, error_model="numpy")(space[name])
-        _compiled = numba.njit(cache=True, error_model="numpy")(solve_pairs)
+        solver: Any = numba.njit(cache=True, error_model="numpy")(solve_pairs)
+        # compiled (or loaded from the cache) now, not in the first call that is timed
+        one = [np.ones(1) for _ in range(9)]
+        solver(*one, 1e-3, np.empty(1), np.empty(1))
+        _compiled = solver
     return _compiled
 
 
@@ -280,6 +287,49 @@ def _solve_pair(
     return g_min, t_min, ok
 
 
+def solve_one(
+    rx: float,
+    ry: float,
+    vx: float,
+    vy: float,
+    ox: float,
+    oy: float,
+    rate: float,
+    speed: float,
+    span: float,
+    tol: float,
+    g: FloatArray,
+    g1: FloatArray,
+    low: FloatArray,
+    sv: FloatArray,
+) -> tuple[float, float]:  # turn_distance._solve_all, one pair
+    """``(g_min, t_min)`` of one turning pair; ``g``, ``g1``, ``low``, ``sv`` work arrays."""
+    k = _first_cells(span, abs(rate), speed * abs(rate))
+    best_g = np.inf
+    best_t = 0.0
+    while True:
+        g_s, t_s, ok = _solve_pair(
+            rx, ry, vx, vy, ox, oy, rate, speed, span, k, tol, g, g1, low, sv
+        )  # fmt: skip
+        if g_s <= best_g:
+            best_g = g_s
+            best_t = t_s
+        if ok or k >= _MAX_CELLS:
+            break
+        k = min(k * _REFINE, _MAX_CELLS)
+    return best_g, best_t
+
+
+def work() -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The work arrays of :func:`solve_one`."""
+    return (
+        np.empty(_MAX_CELLS + 1),
+        np.empty(_MAX_CELLS + 1),
+        np.empty(_MAX_CELLS),
+        np.empty(_MAX_CELLS),
+    )
+
+
 def solve_pairs(
     rx: FloatArray,
     ry: FloatArray,
@@ -299,24 +349,9 @@ def solve_pairs(
     The arguments are those of ``turn_distance._solve_all``, split into 1-d arrays
     (``rate`` already clamped and nudged off 0, ``span`` finite).
     """
-    g = np.empty(_MAX_CELLS + 1)
-    g1 = np.empty(_MAX_CELLS + 1)
-    low = np.empty(_MAX_CELLS)
-    sv = np.empty(_MAX_CELLS)
+    g, g1, low, sv = work()
     for i in range(rx.shape[0]):
-        k = _first_cells(span[i], abs(rate[i]), speed[i] * abs(rate[i]))
-        best_g = np.inf
-        best_t = 0.0
-        while True:
-            g_s, t_s, ok = _solve_pair(
-                rx[i], ry[i], vx[i], vy[i], ox[i], oy[i], rate[i], speed[i], span[i], k, tol,
-                g, g1, low, sv,
-            )  # fmt: skip
-            if g_s <= best_g:
-                best_g = g_s
-                best_t = t_s
-            if ok or k >= _MAX_CELLS:
-                break
-            k = min(k * _REFINE, _MAX_CELLS)
-        g_out[i] = best_g
-        t_out[i] = best_t
+        g_out[i], t_out[i] = solve_one(
+            rx[i], ry[i], vx[i], vy[i], ox[i], oy[i], rate[i], speed[i], span[i], tol,
+            g, g1, low, sv,
+        )  # fmt: skip

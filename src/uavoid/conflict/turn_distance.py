@@ -103,13 +103,18 @@ def _complex(value: ArrayLike, field: str) -> ComplexArray:
 def _straight(
     r: ComplexArray, w_rel: ComplexArray, horizon: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """Closed-form least ``g = |r + w_rel t|^2 / 2`` over ``[0, horizon]`` and its time."""
-    ww = (w_rel * w_rel.conj()).real
-    rw = (r * w_rel.conj()).real
+    """Closed-form least ``g = |r + w_rel t|^2 / 2`` over ``[0, horizon]`` and its time.
+
+    In real arithmetic, as :func:`_evaluate` (a compiled caller gives the same bits).
+    """
+    rx, ry, wx, wy = r.real, r.imag, w_rel.real, w_rel.imag
+    ww = wx * wx + wy * wy
+    rw = rx * wx + ry * wy
     t = np.divide(-rw, ww, out=np.zeros_like(rw), where=ww > 0.0)
     t = np.minimum(np.maximum(t, 0.0), horizon)
-    q = r + w_rel * t
-    return 0.5 * (q * q.conj()).real, t
+    qx = rx + wx * t
+    qy = ry + wy * t
+    return 0.5 * (qx * qx + qy * qy), t
 
 
 def _evaluate(

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["AVAILABLE", "compiled"]
+__all__ = ["AVAILABLE", "compiled", "least_weave_one", "samples", "weave_one"]
 
 FloatArray = NDArray[np.float64]
 
@@ -33,7 +33,7 @@ AVAILABLE = importlib.util.find_spec("numba") is not None
 _GL2 = 0.5 / math.sqrt(3.0)  # weave._GL2 (the same float: numpy's and math's sqrt agree)
 _MIN_OMEGA = 1e-4  # weave._MIN_OMEGA
 _PANEL_S = 2.0  # weave._PANEL_S
-_HELPERS = ("_clip", "_parts", "_heading", "_panel")
+_HELPERS = ("_clip", "_parts", "_heading", "_panel", "weave_one", "samples", "least_weave_one")
 _compiled: tuple[Any, Any] | None = None
 
 
@@ -58,7 +58,12 @@ def compiled() -> tuple[Any, Any] | None:
         jit = numba.njit(cache=True, error_model="numpy")
         for name in _HELPERS:  # called by their global names
             space[name] = jit(space[name])
-        _compiled = (jit(weave_rows), jit(least_weave_rows))
+        state, least = jit(weave_rows), jit(least_weave_rows)
+        # compiled (or loaded from the cache) now, not in the first call that is timed
+        row, one = np.ones((1, 2)), np.ones(1)
+        state(row, row, one, one, one, one, np.empty((1, 2)), np.empty((1, 2)))
+        least(row, row, one, one, one, row, one, 1.0, np.empty(1), np.empty(1))
+        _compiled = (state, least)
     return _compiled
 
 
@@ -91,6 +96,37 @@ def _panel(
     return scale * (math.cos(h1) + math.cos(h2)), scale * (math.sin(h1) + math.sin(h2))
 
 
+def weave_one(
+    rx: float,
+    ry: float,
+    vx: float,
+    vy: float,
+    amp: float,
+    omega: float,
+    phase: float,
+    tau: float,
+) -> tuple[float, float, float, float]:
+    """One row of :func:`~uavoid.guidance.weave.weave_state`: position and velocity."""
+    speed, psi0, gain = _parts(vx, vy, amp, omega)
+    panels = max(np.ceil(tau / _PANEL_S), 1.0)
+    count = int(panels)
+    sx = 0.0
+    sy = 0.0
+    a = tau * (0.0 / panels)
+    for j in range(count):
+        b = tau * ((j + 1.0) / panels)
+        dx, dy = _panel(psi0, speed, gain, omega, phase, a, b)
+        if j == 0:
+            sx = dx
+            sy = dy
+        else:
+            sx += dx
+            sy += dy
+        a = b
+    head = _heading(psi0, gain, omega, phase, tau)
+    return rx + sx, ry + sy, speed * math.cos(head), speed * math.sin(head)
+
+
 def weave_rows(
     r: FloatArray,
     v: FloatArray,
@@ -103,27 +139,75 @@ def weave_rows(
 ) -> None:
     """:func:`~uavoid.guidance.weave.weave_state` into ``pos``, ``vel`` (N, 2)."""
     for i in range(r.shape[0]):
-        speed, psi0, gain = _parts(v[i, 0], v[i, 1], amp[i], omega[i])
-        panels = max(np.ceil(tau[i] / _PANEL_S), 1.0)
-        count = int(panels)
-        sx = 0.0
-        sy = 0.0
-        a = tau[i] * (0.0 / panels)
-        for j in range(count):
-            b = tau[i] * ((j + 1.0) / panels)
-            dx, dy = _panel(psi0, speed, gain, omega[i], phase[i], a, b)
-            if j == 0:
+        pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1] = weave_one(
+            r[i, 0], r[i, 1], v[i, 0], v[i, 1], amp[i], omega[i], phase[i], tau[i]
+        )
+
+
+def samples(horizon: float, sample_s: float) -> int:
+    """Samples of :func:`least_weave_one` over ``horizon`` (the work arrays need one more)."""
+    return int(max(np.ceil(horizon / sample_s), 16.0))
+
+
+def least_weave_one(
+    rx: float,
+    ry: float,
+    vx: float,
+    vy: float,
+    amp: float,
+    omega: float,
+    phase: float,
+    ox: float,
+    oy: float,
+    h: float,
+    sample_s: float,
+    sq: FloatArray,
+    taus: FloatArray,
+) -> tuple[float, float]:
+    """One row of :func:`~uavoid.guidance.weave.least_distance_weave`: distance and time.
+
+    ``sq`` and ``taus`` are work arrays of at least ``samples(h, sample_s) + 1``.
+    """
+    n_samples = max(np.ceil(h / sample_s), 16.0)
+    count = int(n_samples)
+    speed, psi0, gain = _parts(vx, vy, amp, omega)
+    sx = 0.0
+    sy = 0.0
+    prev = 0.0
+    best = 0
+    for j in range(count + 1):
+        t = h * (j / n_samples)
+        if j > 0:
+            dx, dy = _panel(psi0, speed, gain, omega, phase, prev, t)
+            if j == 1:
                 sx = dx
                 sy = dy
             else:
                 sx += dx
                 sy += dy
-            a = b
-        pos[i, 0] = r[i, 0] + sx
-        pos[i, 1] = r[i, 1] + sy
-        head = _heading(psi0, gain, omega[i], phase[i], tau[i])
-        vel[i, 0] = speed * math.cos(head)
-        vel[i, 1] = speed * math.sin(head)
+        prev = t
+        qx = rx + sx - ox * t
+        qy = ry + sy - oy * t
+        g = qx * qx + qy * qy
+        sq[j] = g
+        taus[j] = t
+        # np.argmin: the first of equal values, and the first NaN
+        lead = sq[best]
+        if lead == lead and (g != g or g < lead):
+            best = j
+    mid = min(max(best, 1), count - 1)
+    g0 = sq[mid - 1]
+    g1 = sq[mid]
+    g2 = sq[mid + 1]
+    curv = g0 - 2.0 * g1 + g2
+    curved = curv > 0.0
+    off = _clip(0.5 * (g0 - g2) / (curv if curved else 1.0), -1.0, 1.0)
+    vertex = g1 - 0.25 * (g0 - g2) * off if curved else g1
+    at = sq[best]
+    use = curved and vertex < at
+    step = h / n_samples
+    t_min = taus[mid] + off * step if use else taus[best]
+    return math.sqrt(max(vertex if use else at, 0.0)), t_min
 
 
 def least_weave_rows(
@@ -141,48 +225,11 @@ def least_weave_rows(
     """:func:`~uavoid.guidance.weave.least_distance_weave` into ``d_out``, ``t_out`` (N,)."""
     most = 16
     for i in range(r.shape[0]):
-        most = max(most, int(max(np.ceil(horizon[i] / sample_s), 16.0)))
+        most = max(most, samples(horizon[i], sample_s))
     sq = np.empty(most + 1)
     taus = np.empty(most + 1)
     for i in range(r.shape[0]):
-        h = horizon[i]
-        samples = max(np.ceil(h / sample_s), 16.0)
-        count = int(samples)
-        speed, psi0, gain = _parts(v[i, 0], v[i, 1], amp[i], omega[i])
-        sx = 0.0
-        sy = 0.0
-        prev = 0.0
-        best = 0
-        for j in range(count + 1):
-            t = h * (j / samples)
-            if j > 0:
-                dx, dy = _panel(psi0, speed, gain, omega[i], phase[i], prev, t)
-                if j == 1:
-                    sx = dx
-                    sy = dy
-                else:
-                    sx += dx
-                    sy += dy
-            prev = t
-            qx = r[i, 0] + sx - own[i, 0] * t
-            qy = r[i, 1] + sy - own[i, 1] * t
-            g = qx * qx + qy * qy
-            sq[j] = g
-            taus[j] = t
-            # np.argmin: the first of equal values, and the first NaN
-            lead = sq[best]
-            if lead == lead and (g != g or g < lead):
-                best = j
-        mid = min(max(best, 1), count - 1)
-        g0 = sq[mid - 1]
-        g1 = sq[mid]
-        g2 = sq[mid + 1]
-        curv = g0 - 2.0 * g1 + g2
-        curved = curv > 0.0
-        off = _clip(0.5 * (g0 - g2) / (curv if curved else 1.0), -1.0, 1.0)
-        vertex = g1 - 0.25 * (g0 - g2) * off if curved else g1
-        at = sq[best]
-        use = curved and vertex < at
-        step = h / samples
-        t_out[i] = taus[mid] + off * step if use else taus[best]
-        d_out[i] = math.sqrt(max(vertex if use else at, 0.0))
+        d_out[i], t_out[i] = least_weave_one(
+            r[i, 0], r[i, 1], v[i, 0], v[i, 1], amp[i], omega[i], phase[i],
+            own[i, 0], own[i, 1], horizon[i], sample_s, sq, taus,
+        )  # fmt: skip
