@@ -10,8 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from uavoid.guidance import _near_optimal_kernel as kernel
+from uavoid.guidance import near_optimal
 from uavoid.guidance.base import Observation
-from uavoid.guidance.near_optimal import NearOptimal
+from uavoid.guidance.near_optimal import NearOptimal, _Wave
 from uavoid.io.scenario_file import load_scenario
 from uavoid.sim import simulate
 from uavoid.suite import random_suite
@@ -30,7 +31,7 @@ def _assert_same(fast: object, slow: object) -> None:
         assert np.array_equal(a.u, b.u, equal_nan=True), a.scenario
         assert np.array_equal(a.side, b.side), a.scenario
         assert np.array_equal(a.conflict, b.conflict), a.scenario
-        assert a.arrival_time_s == b.arrival_time_s
+        assert np.array_equal(a.arrival_time_s, b.arrival_time_s, equal_nan=True), a.scenario
 
 
 def test_the_compiled_law_is_in_use() -> None:
@@ -71,6 +72,18 @@ def test_a_mixed_batch_flies_the_same_commands() -> None:
     suite = random_suite(30, seed=1)
     batch = [suite[i] for i in (10, 12, 16)] + [load_scenario("paper-crossing")]
     fast, slow = _runs(batch)
+    _assert_same(fast, slow)
+
+
+@pytest.mark.slow
+def test_turning_and_weaving_random_encounters_fly_the_same_commands() -> None:
+    # the compiled least distances (turning, weaving, straight on after them) of the
+    # numpy steps: three-intruder encounters with a weaving one (the plans that change
+    # most), a turning pair, a lone weave; their first 100 s, as one batch
+    suite = random_suite(200, seed=1)
+    batch = [suite[i] for i in (9, 79, 168, 195)]
+    fast = simulate(batch, NearOptimal(compiled=True), max_time=100.0)
+    slow = simulate(batch, NearOptimal(compiled=False), max_time=100.0)
     _assert_same(fast, slow)
 
 
@@ -118,3 +131,61 @@ def _one_observation(
         intruder_mask=np.ones((1, m), dtype=bool),
         active=np.array([True]),
     )
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_compiled_least_distances_are_the_numpy_bits(
+    seed: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # straight, static, turning, fast manoeuvring and weaving intruders, masked or not,
+    # one position per encounter or per candidate, with and without a time shift
+    rng = np.random.default_rng(seed)
+    e, k, m = 6, 5, 4
+    r = rng.uniform(-15_000.0, 15_000.0, (e, m, 2))
+    v = rng.uniform(-150.0, 150.0, (e, m, 2))
+    v[0, 0] = 0.0  # static
+    acc = np.where(rng.random((e, m)) < 0.6, rng.uniform(-3.0, 3.0, (e, m)), 0.0)
+    acc[0, 0] = 0.0
+    mask = rng.random((e, m)) < 0.9
+    heads = rng.uniform(-np.pi, np.pi, (e, k))
+    vel = 100.0 * np.stack([np.cos(heads), np.sin(heads)], axis=-1)
+    horizon = rng.uniform(0.0, 300.0, (e, k))
+    horizon[0, 0] = 0.0
+    man = rng.random((e, m)) < 0.4
+    omega = np.where(rng.random((e, m)) < 0.4, rng.uniform(0.01, 0.3, (e, m)), 0.0)
+    wave = _Wave(omega, rng.uniform(0.1, 2.0, (e, m)), rng.uniform(-np.pi, np.pi, (e, m)))
+    t0 = rng.uniform(0.0, 30.0, (e, k))
+    r_k = r[:, None] + rng.normal(0.0, 500.0, (e, k, m, 2))  # per candidate
+    fast, slow = NearOptimal(), NearOptimal(compiled=False)
+    assert fast._least is not None and slow._least is None
+    for args in (
+        (r, v, acc, mask, vel, horizon, man),
+        (r, v, acc, mask, vel, horizon, man, wave),
+        (r_k, np.broadcast_to(v[:, None], r_k.shape), acc, mask, vel, horizon, man, wave, t0),
+    ):
+        d_s, t_s = slow._least_distance(*args)  # type: ignore[arg-type]
+        with monkeypatch.context() as patch:  # (the numpy code is not run: it would call this)
+            patch.setattr(near_optimal, "hmd_straight", None)
+            d_f, t_f = fast._least_distance(*args)  # type: ignore[arg-type]
+        np.testing.assert_array_equal(d_f, d_s)
+        np.testing.assert_array_equal(t_f, t_s)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_compiled_predictions_are_the_numpy_bits(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    e, k, m = 6, 7, 4
+    r = rng.uniform(-15_000.0, 15_000.0, (e, m, 2))
+    v = rng.uniform(-150.0, 150.0, (e, m, 2))
+    v[0, 0] = 0.0
+    acc = np.where(rng.random((e, m)) < 0.6, rng.uniform(-3.0, 3.0, (e, m)), 0.0)
+    man = rng.random((e, m)) < 0.4
+    omega = np.where(rng.random((e, m)) < 0.4, rng.uniform(0.01, 0.3, (e, m)), 0.0)
+    wave = _Wave(omega, rng.uniform(0.1, 2.0, (e, m)), rng.uniform(-np.pi, np.pi, (e, m)))
+    tau = rng.uniform(0.0, 300.0, (e, k))
+    tau[:, 0] = 0.0
+    fast, slow = NearOptimal(), NearOptimal(compiled=False)
+    assert fast._ahead is not None and slow._ahead is None
+    for args in ((r, v, acc, man, tau), (r, v, acc, man, tau, wave), (r, v, 0 * acc, man, tau)):
+        for x, y in zip(fast._predict(*args), slow._predict(*args), strict=True):  # type: ignore[arg-type]
+            np.testing.assert_array_equal(x, y)

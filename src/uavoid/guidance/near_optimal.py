@@ -37,18 +37,18 @@ the faster tangent. What changes (see ``docs/near-optimal.md``):
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
-from uavoid.conflict import _turn_distance_kernel as _turn_kernel
 from uavoid.conflict.turn_distance import least_distance_turn
 from uavoid.conflict.turning import turn_circle
 from uavoid.errors import InputError
 from uavoid.guidance import _near_optimal_kernel as _kernel
-from uavoid.guidance import _weave_kernel
+from uavoid.guidance import _predict_kernel
 from uavoid.guidance.base import Command, Observation, register_law, saturate
 from uavoid.guidance.cone import cone_edges, hmd_straight
 from uavoid.guidance.tangents import maneuver_paths
@@ -95,6 +95,17 @@ class _Scratch(NamedTuple):
 
 def _no_wave(shape: tuple[int, ...]) -> _Wave:
     return _Wave(np.zeros(shape), np.zeros(shape), np.zeros(shape))
+
+
+def _owned(a: NDArray[Any]) -> NDArray[Any]:
+    """``a``, or a C-contiguous writeable copy of it: the one array type the kernels take.
+
+    (numba compiles once per array type; a read-only or strided view would be
+    another, compiled in the first step that passes one.)
+    """
+    if a.flags.c_contiguous and a.flags.writeable:
+        return a
+    return np.array(a, order="C")
 
 
 def _wrap(a: FloatArray) -> FloatArray:
@@ -340,7 +351,8 @@ class NearOptimalParams:
         Take the steps on which every encounter's intruders fly straight or stand
         still and the goal bearing is clear, or the committed edge is only tracked,
         in compiled code, where numba is installed (the ``fast`` extra; True), and
-        the turning and weave least distances of the other steps too. The
+        the predictions of the other steps (least distances, intruder states, the
+        refinement of a turning intruder's edges) too. The
         commands are those of the numpy code; False keeps the numpy code for every
         step.
     """
@@ -414,9 +426,12 @@ class NearOptimal:
         self._compiled = self._step is not None
         # the compiled least distances and weave (None: where numba is installed)
         self._fast: bool | None = None if self._compiled else False
-        if self._compiled:
-            _turn_kernel.compiled_solver()
-            _weave_kernel.compiled()
+        kernels = _predict_kernel.compiled() if self._compiled else None
+        self._least: Callable[..., bool] | None = None
+        self._ahead: Callable[..., None] | None = None
+        self._refine: Callable[..., bool] | None = None
+        if kernels is not None:
+            self._least, self._ahead, self._refine = kernels
         self.reset(0)
 
     def reset(self, n_encounters: int) -> None:
@@ -773,6 +788,21 @@ class NearOptimal:
         k = vel.shape[1]
         r4 = r if r.ndim == 4 else np.broadcast_to(r[:, None], (r.shape[0], k, *r.shape[1:]))
         v4 = v if v.ndim == 4 else np.broadcast_to(v[:, None], (v.shape[0], k, *v.shape[1:]))
+        if self._least is not None:  # compiled, the same bits (unless it declines)
+            n_e, n_m = acc.shape
+            d = np.empty((n_e, k, n_m))
+            t = np.empty((n_e, k, n_m))
+            if wave is None:
+                wave = _no_wave((n_e, n_m))
+            args = [r4, v4, acc, mask, vel, horizon, man, wave.omega, wave.amp, wave.phase]
+            args.append(horizon if t0 is None else t0)
+            fresh = [_owned(a) for a in args]
+            brief = min(self.params.manoeuvre_turn_s, self.params.turn_horizon_s)
+            done = self._least(
+                *fresh, t0 is not None, brief, self.params.turn_horizon_s, d, t
+            )  # fmt: skip
+            if done:
+                return d, t
         d, t = hmd_straight(r4, v4 - vel[:, :, None, :], horizon[:, :, None])
         weaves = np.zeros(acc.shape, dtype=bool) if wave is None else wave.omega > 0.0
         turning = ((acc != 0.0) | weaves) & mask
@@ -919,6 +949,17 @@ class NearOptimal:
         """
         n, m = acc.shape
         k = tau.shape[1]
+        if self._ahead is not None:  # compiled, the same bits
+            if wave is None:
+                wave = _no_wave((n, m))
+            args = (r, v, acc, man, tau, wave.omega, wave.amp, wave.phase)
+            pos_c, vel_c = np.empty((n, k, m, 2)), np.empty((n, k, m, 2))
+            self._ahead(
+                *[_owned(a) for a in args],
+                min(self.params.manoeuvre_turn_s, self.params.turn_horizon_s),
+                self.params.turn_horizon_s, pos_c, vel_c,
+            )  # fmt: skip
+            return pos_c, vel_c
         weaves = np.zeros(acc.shape, dtype=bool) if wave is None else wave.omega > 0.0
         # straight and static intruders straight on (in every batch: an encounter's
         # prediction does not depend on the others flown with it)
@@ -1614,6 +1655,18 @@ class NearOptimal:
 
         psi = obs.heading[rows][ee]
         cmax = obs.max_turn_rate[rows][ee]
+        if self._refine is not None:  # compiled, the same bits (unless it declines)
+            args = (speed, r0, v0, a0, straight, wave.omega, wave.amp, wave.phase, span, need)
+            good = np.empty(ee.size)
+            found = np.empty(ee.size, dtype=bool)
+            clear_at = np.empty(ee.size, dtype=bool)
+            done = self._refine(
+                *[_owned(a) for a in (*args, out_dir, psi, cmax, start)],
+                trust_s, self.params.turn_horizon_s, self.params.turning_iterations,
+                _EDGE_TOL_M, good, found, clear_at,
+            )  # fmt: skip
+            if done:
+                return good, found, clear_at
         p0 = np.zeros((ee.size, 2))
 
         def gap(heading: FloatArray, sel: NDArray[np.int64]) -> FloatArray:
