@@ -160,3 +160,30 @@ def test_compiled_without_numba_is_an_input_error(monkeypatch: pytest.MonkeyPatc
     assert err.value.field == "compiled"
     p, _ = weave_state(*one, np.ones(1))  # the default falls back to the numpy code
     assert np.isfinite(p).all()
+
+
+@NEEDS_NUMBA
+def test_the_compiled_fit_gives_the_numpy_bits() -> None:
+    # weaves that fit, noisy ones that do not, a constant turn, unsensed samples, and
+    # rows that are not manoeuvring (left at 0)
+    rng = np.random.default_rng(7)
+    e, m, n = 5, 6, 3 * LAG + 1
+    tau = (np.arange(n) - (n - 1)) * DT
+    amp = rng.uniform(0.05, 3.0, (e, m, 1))
+    omega = rng.uniform(0.005, 0.5, (e, m, 1))
+    history = amp * np.cos(omega * tau + rng.uniform(-np.pi, np.pi, (e, m, 1)))
+    history[0] += rng.normal(0.0, 0.05, (m, n))  # noisy: rejected
+    history[1, 0] = 1.5  # a constant turn: no weave
+    history[1, 1, :3] = np.nan  # not yet sensed
+    history[1, 2] = 0.0
+    manoeuvring = rng.random((e, m)) < 0.8
+    out = [np.full((e, m), 9.0) for _ in range(3)]
+    fit = kernel.compiled()
+    assert fit is not None
+    assert fit[2](history, manoeuvring, DT, LAG, 1e-3, *out)
+    ee, mm = np.nonzero(manoeuvring)
+    want = fit_weave(history[ee, mm], DT, LAG, 1e-3)[:3]
+    for got, ref in zip(out, want, strict=True):
+        np.testing.assert_array_equal(got[ee, mm], ref)
+        np.testing.assert_array_equal(got[~manoeuvring], 0.0)
+    assert out[0][manoeuvring].astype(bool).any()  # some were accepted

@@ -1,6 +1,8 @@
 """The compiled weave prediction of :mod:`uavoid.guidance.weave` (optional: numba).
 
-:func:`weave_rows` and :func:`least_weave_rows` do what
+:func:`fit_rows` does what :func:`~uavoid.guidance.weave.fit_weave` does for
+the law's manoeuvring intruders (its sums in numpy's pairwise order), and
+:func:`weave_rows` and :func:`least_weave_rows` what
 :func:`~uavoid.guidance.weave.weave_state` and
 :func:`~uavoid.guidance.weave.least_distance_weave` do, one row at a time in one
 compiled loop, operation by operation as the numpy code does them (its
@@ -25,7 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["AVAILABLE", "compiled", "least_weave_one", "samples", "weave_one"]
+__all__ = ["AVAILABLE", "compiled", "fit_rows", "least_weave_one", "samples", "weave_one"]
 
 FloatArray = NDArray[np.float64]
 
@@ -33,12 +35,14 @@ AVAILABLE = importlib.util.find_spec("numba") is not None
 _GL2 = 0.5 / math.sqrt(3.0)  # weave._GL2 (the same float: numpy's and math's sqrt agree)
 _MIN_OMEGA = 1e-4  # weave._MIN_OMEGA
 _PANEL_S = 2.0  # weave._PANEL_S
-_HELPERS = ("_clip", "_parts", "_heading", "_panel", "weave_one", "samples", "least_weave_one")
-_compiled: tuple[Any, Any] | None = None
+_HELPERS = (
+    "_clip", "_parts", "_heading", "_panel", "weave_one", "samples", "least_weave_one", "_pw",
+)  # fmt: skip
+_compiled: tuple[Any, Any, Any] | None = None
 
 
-def compiled() -> tuple[Any, Any] | None:
-    """``(weave_rows, least_weave_rows)`` compiled by numba (nopython, cached), or None.
+def compiled() -> tuple[Any, Any, Any] | None:
+    """``(weave_rows, least_weave_rows, fit_rows)`` compiled by numba (cached), or None.
 
     None where numba is not installed, and (with a warning) where it is installed
     but cannot be imported.
@@ -63,7 +67,11 @@ def compiled() -> tuple[Any, Any] | None:
         row, one = np.ones((1, 2)), np.ones(1)
         state(row, row, one, one, one, one, np.empty((1, 2)), np.empty((1, 2)))
         least(row, row, one, one, one, row, one, 1.0, np.empty(1), np.empty(1))
-        _compiled = (state, least)
+        fit = jit(fit_rows)
+        history = np.cos(0.05 * np.arange(46.0))[None, None, :]
+        out = (np.empty((1, 1)), np.empty((1, 1)), np.empty((1, 1)))
+        fit(history, np.ones((1, 1), dtype=bool), 0.1, 15, 1e-3, *out)
+        _compiled = (state, least, fit)
     return _compiled
 
 
@@ -233,3 +241,127 @@ def least_weave_rows(
             r[i, 0], r[i, 1], v[i, 0], v[i, 1], amp[i], omega[i], phase[i],
             own[i, 0], own[i, 1], horizon[i], sample_s, sq, taus,
         )  # fmt: skip
+
+
+_PW_BLOCK = 128  # numpy's PW_BLOCKSIZE: its pairwise sum's largest unsplit block
+
+
+def _pw(x: FloatArray, n: int) -> float:
+    # np.sum of x[:n] (n <= _PW_BLOCK): numpy's pairwise summation, in its order
+    if n < 8:
+        res = -0.0
+        for i in range(n):
+            res += x[i]
+        return res
+    r0, r1, r2, r3 = x[0], x[1], x[2], x[3]
+    r4, r5, r6, r7 = x[4], x[5], x[6], x[7]
+    i = 8
+    while i < n - (n % 8):
+        r0 += x[i]
+        r1 += x[i + 1]
+        r2 += x[i + 2]
+        r3 += x[i + 3]
+        r4 += x[i + 4]
+        r5 += x[i + 5]
+        r6 += x[i + 6]
+        r7 += x[i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += x[i]
+        i += 1
+    return res
+
+
+def fit_rows(
+    history: FloatArray,
+    manoeuvring: NDArray[np.bool_],
+    dt: float,
+    lag: int,
+    tol: float,
+    omega: FloatArray,
+    amp: FloatArray,
+    phase: FloatArray,
+) -> bool:
+    """``NearOptimal._fit_weaves``: :func:`~uavoid.guidance.weave.fit_weave` of the
+    manoeuvring intruders' ``history`` (E, M, L), 0 elsewhere, into ``omega``, ``amp``,
+    ``phase`` (E, M). False (nothing written) where a sum is longer than numpy sums
+    in one block, or ``L < 2 lag + 1``: the caller uses the numpy code.
+    """
+    n_e, n_m, n = history.shape
+    if lag < 1 or n < 2 * lag + 1 or n > _PW_BLOCK:
+        return False
+    w = n - 2 * lag
+    a = np.empty(n)
+    b = np.empty(n)
+    c_ = np.empty(n)
+    d = np.empty(n)
+    f = np.empty(n)
+    hh = np.empty(n)
+    cw = np.empty(n)
+    sw = np.empty(n)
+    span = lag * dt
+    for e in range(n_e):
+        for m in range(n_m):
+            omega[e, m] = 0.0
+            amp[e, m] = 0.0
+            phase[e, m] = 0.0
+            if not manoeuvring[e, m]:
+                continue
+            full = True
+            for j in range(n):
+                x = history[e, m, j]
+                if math.isfinite(x):
+                    hh[j] = x
+                else:
+                    hh[j] = 0.0
+                    full = False
+            for j in range(w):
+                mid = hh[lag + j]
+                a[j] = mid * mid
+                b[j] = mid * (hh[2 * lag + j] + hh[j])
+            den = _pw(a, w)
+            c = 0.5 * _pw(b, w) / (den if den > 0.0 else 1.0)
+            theta = math.acos(_clip(c, -1.0, 1.0))
+            om = theta / span
+            ok = full and den > 0.0 and abs(c) < 1.0 and om > _MIN_OMEGA
+            for j in range(n):
+                wt = om * ((j - (n - 1)) * dt)
+                cw[j] = math.cos(wt)
+                sw[j] = math.sin(wt)
+            for j in range(n):
+                a[j] = cw[j] * cw[j]
+                b[j] = sw[j] * sw[j]
+                c_[j] = cw[j] * sw[j]
+                d[j] = hh[j] * cw[j]
+                f[j] = hh[j] * sw[j]
+            s_cc = _pw(a, n)
+            s_ss = _pw(b, n)
+            s_cs = _pw(c_, n)
+            b_c = _pw(d, n)
+            b_s = _pw(f, n)
+            det = s_cc * s_ss - s_cs * s_cs
+            floor = s_cc * s_ss
+            if floor != floor:  # np.maximum(x, 1e-300): NaN stays
+                ok = False
+            ok = ok and det > 1e-12 * max(floor, 1e-300)
+            safe = det if ok else 1.0
+            alpha = (b_c * s_ss - b_s * s_cs) / safe
+            beta = (b_s * s_cc - b_c * s_cs) / safe
+            worst = 0.0
+            top = 0.0
+            for j in range(n):
+                gap = abs(alpha * cw[j] + beta * sw[j] - hh[j])
+                if gap != gap or worst != worst:
+                    worst = np.nan
+                elif gap > worst:
+                    worst = gap
+                size = abs(hh[j])
+                if size > top:
+                    top = size
+            ok = ok and worst <= tol * top + 1e-6
+            if ok:
+                omega[e, m] = om
+                amp[e, m] = math.hypot(alpha, beta)
+                phase[e, m] = math.atan2(-beta, alpha)
+    return True

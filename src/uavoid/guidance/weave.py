@@ -128,7 +128,7 @@ def _fractions(count: FloatArray) -> FloatArray:
     return out
 
 
-def _compiled(compiled: bool | None) -> tuple[Any, Any] | None:
+def _compiled(compiled: bool | None) -> tuple[Any, Any, Any] | None:
     kernel = _kernel.compiled() if compiled is not False else None
     if kernel is None and compiled:
         raise InputError("needs numba: pip install 'uavoid[fast]'", field="compiled")
