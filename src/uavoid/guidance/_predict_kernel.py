@@ -18,7 +18,12 @@ position and velocity some time ahead, on the same three models), and
 :func:`refine_edges` what ``NearOptimal._refine_edges`` does (a turning or
 weaving intruder's cone edge found by bracketing and Illinois regula falsi on
 the least distance of the heading flown from where the turn onto it ends), one
-edge at a time.
+edge at a time, and :func:`track_rows` what ``NearOptimal._track`` does (the
+committed edge re-derived between full plans and checked against every
+intruder), one encounter at a time. :func:`track_step` takes the whole rest of a
+step (after the weave fit) where every encounter is clear or only tracked, with
+any intruders: the compiled clear step of :mod:`uavoid.guidance._near_optimal_kernel`
+takes it only for straight and static ones.
 
 Operation by operation as the numpy code does them, so the answers are its
 bits (``tests/test_near_optimal_kernel.py`` checks that they agree). Where a
@@ -43,9 +48,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uavoid.conflict import _turn_distance_kernel as _turn
+from uavoid.conflict.turning import STRAIGHT_RADIUS
+from uavoid.guidance import _near_optimal_kernel as _kernel
 from uavoid.guidance import _weave_kernel as _weave
 
-__all__ = ["AVAILABLE", "compiled", "least_distances", "predict", "refine_edges"]
+__all__ = [
+    "AVAILABLE", "compiled", "least_distances", "predict", "refine_edges", "track_rows",
+    "track_step",
+]  # fmt: skip
 
 FloatArray = NDArray[np.float64]
 
@@ -56,12 +66,15 @@ _TOLERANCE = 1e-3  # turn_distance.TOLERANCE, the law's (default) accuracy
 _SAMPLE_S = 1.0  # weave.least_distance_weave's default sample_s, the law's
 _EPS = float(np.finfo(np.float64).eps)
 _TWO_PI = 2.0 * math.pi
-_HELPERS = ("_hmd", "_sinc", "_wrap", "_turn_state", "_least_turn", "_least_weave", "_gap")
+_HELPERS = (
+    "_mn", "_mx", "_hmd", "_sinc", "_wrap", "_turn_state", "_least_turn", "_least_weave",
+    "_least_pair", "_gap", "_refine_one", "_track_one", "_goal_inside", "_clear_of_all",
+)  # fmt: skip
 _compiled: tuple[Callable[..., Any], ...] | None = None
 
 
 def compiled() -> tuple[Callable[..., Any], ...] | None:
-    """``(least_distances, predict, refine_edges)`` compiled by numba (cached), or None.
+    """``(least_distances, predict, refine_edges, track_rows, track_step)``, compiled, or None.
 
     Compiles the other two kernels first (their functions are called from this
     one). None where numba is not installed, and (with a warning) where it is
@@ -69,7 +82,8 @@ def compiled() -> tuple[Callable[..., Any], ...] | None:
     """
     global _compiled, AVAILABLE
     if _compiled is None and AVAILABLE:
-        if _turn.compiled_solver() is None or _weave.compiled() is None:
+        kernels = (_kernel.compiled_clear_step(), _turn.compiled_solver(), _weave.compiled())
+        if any(x is None for x in kernels):  # (the clear step's _cone_edge is called here)
             AVAILABLE = False
             return None
         try:
@@ -105,8 +119,32 @@ def compiled() -> tuple[Callable[..., Any], ...] | None:
             one, one, 1.0, 1.0, 1, 0.05, np.empty(1), np.empty(1, dtype=bool),
             np.empty(1, dtype=bool),
         )  # fmt: skip
-        _compiled = (least, ahead, refine)
+        track = jit(track_rows)
+        i1, b1, b2 = np.zeros(1, dtype=np.int64), np.zeros(1, dtype=bool), yes
+        track(
+            i1, np.ones(1, dtype=np.int64), one, em, np.zeros((1, 1, 4)), b2, np.ones((1, 1, 2)),
+            np.ones((1, 1, 2)), one, em, one, one, two, b2, em, b2, em, em, em, 0.1, 1.0, 1.0,
+            1.0, 1.0, 1.0, 1, 0.05, np.empty(1, dtype=bool), np.empty(1), np.empty(1),
+            np.empty(1), b1,
+        )  # fmt: skip
+        step = jit(track_step)
+        _warm_step(step)
+        _compiled = (least, ahead, refine, track, step)
     return _compiled
+
+
+def _warm_step(step: Callable[..., bool]) -> None:
+    # one call of the compiled track_step, for the array types the law passes
+    e, m = 1, 1
+    f = np.zeros
+    own = (f((e, 2)), f(e), np.ones(e), np.ones(e), np.ones((e, 2)), np.ones(e))
+    intruders = (f((e, m, 2)), f((e, m, 2)), f((e, m), dtype=bool), np.ones(e, dtype=bool))
+    state = (f((e, m)), f((e, m), dtype=bool), f((e, m), dtype=bool), f((e, m)), f((e, m)))
+    plan = (f(e, dtype=np.int64), f(e), f(e, dtype=np.int8), f(e), f((e, m, 4)))
+    signs = (f(e, dtype=np.int8), f(e, dtype=np.int8), f(e))
+    prm = np.ones(14)
+    out = (f((e, m)), f((e, m)), f(e), f(e, dtype=np.int8), f(e, dtype=bool))
+    step(*own, *intruders, *state, f((e, m)), *plan, *signs, prm, 1, *out)
 
 
 def _hmd(rx: float, ry: float, wx: float, wy: float, horizon: float) -> tuple[float, float]:
@@ -269,35 +307,53 @@ def least_distances(
     taus = np.empty(most + 1)
     for e in range(n_e):
         for k in range(n_k):
-            ox = vel[e, k, 0]
-            oy = vel[e, k, 1]
-            h = horizon[e, k]
             for m in range(n_m):
-                rx = r[e, k, m, 0]
-                ry = r[e, k, m, 1]
-                vx = v[e, k, m, 0]
-                vy = v[e, k, m, 1]
-                weaves = omega[e, m] > 0.0
-                if mask[e, m] and (acc[e, m] != 0.0 or weaves):
-                    if weaves:
-                        ph = phase[e, m] + (t0[e, k] * omega[e, m] if shifted else 0.0)
-                        d, t = _least_weave(
-                            rx, ry, vx, vy, amp[e, m], omega[e, m], ph, ox, oy, h,
-                            turn_horizon, sq, taus,
-                        )  # fmt: skip
-                    else:
-                        fast = man[e, m]
-                        trust = trust_man if fast else turn_horizon
-                        d, t, ok = _least_turn(
-                            rx, ry, vx, vy, acc[e, m], ox, oy, h, trust, fast, work
-                        )  # fmt: skip
-                        if not ok:
-                            return False
-                else:
-                    d, t = _hmd(rx, ry, vx - ox, vy - oy, h)
+                d, t, ok = _least_pair(
+                    r[e, k, m, 0], r[e, k, m, 1], v[e, k, m, 0], v[e, k, m, 1], acc[e, m],
+                    mask[e, m], man[e, m], omega[e, m], amp[e, m], phase[e, m],
+                    t0[e, k] * omega[e, m] if shifted else 0.0, vel[e, k, 0], vel[e, k, 1],
+                    horizon[e, k], trust_man, turn_horizon, work, sq, taus,
+                )  # fmt: skip
+                if not ok:
+                    return False
                 d_out[e, k, m] = d
                 t_out[e, k, m] = t
     return True
+
+
+def _least_pair(
+    rx: float,
+    ry: float,
+    vx: float,
+    vy: float,
+    a: float,
+    masked_in: bool,
+    fast: bool,
+    omega: float,
+    amp: float,
+    phase: float,
+    shift: float,
+    ox: float,
+    oy: float,
+    h: float,
+    trust_man: float,
+    turn_horizon: float,
+    work: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    sq: FloatArray,
+    taus: FloatArray,
+) -> tuple[float, float, bool]:
+    # one pair of NearOptimal._least_distance (False: a state numpy would reject)
+    weaves = omega > 0.0
+    if masked_in and (a != 0.0 or weaves):
+        if weaves:
+            d, t = _least_weave(
+                rx, ry, vx, vy, amp, omega, phase + shift, ox, oy, h, turn_horizon, sq, taus
+            )  # fmt: skip
+            return d, t, True
+        trust = trust_man if fast else turn_horizon
+        return _least_turn(rx, ry, vx, vy, a, ox, oy, h, trust, fast, work)
+    d, t = _hmd(rx, ry, vx - ox, vy - oy, h)
+    return d, t, True
 
 
 def predict(
@@ -443,60 +499,521 @@ def refine_edges(
     sq = np.empty(most + 1)
     taus = np.empty(most + 1)
     for i in range(start.shape[0]):
-        pair = (
-            speed[i], r0[i, 0], r0[i, 1], v0[i, 0], v0[i, 1], a0[i], straight[i], omega[i],
-            amp[i], phase[i], span[i], need[i], psi[i], cmax[i], trust_s, turn_horizon,
+        good[i], found[i], clear_start[i], ok = _refine_one(
+            start[i], speed[i], r0[i, 0], r0[i, 1], v0[i, 0], v0[i, 1], a0[i], straight[i],
+            omega[i], amp[i], phase[i], span[i], need[i], out_dir[i], psi[i], cmax[i],
+            trust_s, turn_horizon, iterations, edge_tol, work, sq, taus,
         )  # fmt: skip
-        f_start, ok = _gap(start[i], *pair, work, sq, taus)
         if not ok:
             return False
-        clear0 = f_start >= 0.0
-        blocked = np.nan if clear0 else start[i]
-        f_blocked = np.nan if clear0 else f_start
-        clear = start[i] if clear0 else np.nan
-        f_clear = f_start if clear0 else np.nan
-        step = 0.004
-        for _ in range(9):  # steps up to ~2 rad away
-            if math.isfinite(blocked) and math.isfinite(clear):
-                break
-            probe = start[i] + (-out_dir[i] if clear0 else out_dir[i]) * step
-            f, ok = _gap(probe, *pair, work, sq, taus)
-            if not ok:
+    return True
+
+
+def _refine_one(
+    start: float,
+    speed: float,
+    rx: float,
+    ry: float,
+    vx: float,
+    vy: float,
+    a: float,
+    straight: bool,
+    omega: float,
+    amp: float,
+    phase: float,
+    span: float,
+    need: float,
+    out_dir: float,
+    psi: float,
+    cmax: float,
+    trust_s: float,
+    turn_horizon: float,
+    iterations: int,
+    edge_tol: float,
+    work: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    sq: FloatArray,
+    taus: FloatArray,
+) -> tuple[float, bool, bool, bool]:
+    # one edge of NearOptimal._refine_edges: (edge, bracketed, start clear, computed)
+    pair = (
+        speed, rx, ry, vx, vy, a, straight, omega, amp, phase, span, need, psi, cmax,
+        trust_s, turn_horizon,
+    )  # fmt: skip
+    f_start, ok = _gap(start, *pair, work, sq, taus)
+    if not ok:
+        return 0.0, False, False, False
+    clear0 = f_start >= 0.0
+    blocked = np.nan if clear0 else start
+    f_blocked = np.nan if clear0 else f_start
+    clear = start if clear0 else np.nan
+    f_clear = f_start if clear0 else np.nan
+    step = 0.004
+    for _ in range(9):  # steps up to ~2 rad away
+        if math.isfinite(blocked) and math.isfinite(clear):
+            break
+        probe = start + (-out_dir if clear0 else out_dir) * step
+        f, ok = _gap(probe, *pair, work, sq, taus)
+        if not ok:
+            return 0.0, False, False, False
+        if f < 0.0:
+            blocked = probe
+            f_blocked = f
+        else:
+            clear = probe
+            f_clear = f
+        step *= 2.0
+    bracketed = math.isfinite(blocked) and math.isfinite(clear)
+    lo = blocked if bracketed else 0.0
+    f_lo = f_blocked if bracketed else -1.0
+    hi = clear if bracketed else 0.0
+    f_hi = f_clear if bracketed else 1.0
+    kept = 0
+    for _ in range(iterations):
+        if not (bracketed and f_hi > edge_tol):
+            break
+        den = f_hi - f_lo
+        mid = hi - f_hi * (hi - lo) / den if den > 0.0 else hi
+        fm, ok = _gap(mid, *pair, work, sq, taus)
+        if not ok:
+            return 0.0, False, False, False
+        if fm >= 0.0:
+            if kept == 1:
+                f_lo = 0.5 * f_lo
+            f_hi = fm
+            hi = mid
+            kept = 1
+        else:
+            f_lo = fm
+            if kept == -1:
+                f_hi = 0.5 * f_hi
+            lo = mid
+            kept = -1
+    return (hi if bracketed else start), bracketed, clear0, True
+
+
+def _mn(a: float, b: float) -> float:  # np.minimum
+    if a != a or b != b:
+        return a + b
+    return a if a < b else b
+
+
+def _mx(a: float, b: float) -> float:  # np.maximum
+    if a != a or b != b:
+        return a + b
+    return a if a > b else b
+
+
+def track_rows(
+    rows: NDArray[np.int64],
+    plan_k: NDArray[np.int64],
+    plan_age: FloatArray,
+    acc: FloatArray,
+    edges: FloatArray,
+    manoeuvring: NDArray[np.bool_],
+    r: FloatArray,
+    v: FloatArray,
+    speed: FloatArray,
+    ride: FloatArray,
+    heading: FloatArray,
+    cmax: FloatArray,
+    to_goal: FloatArray,
+    mask: NDArray[np.bool_],
+    floor: FloatArray,
+    man: NDArray[np.bool_],
+    omega: FloatArray,
+    amp: FloatArray,
+    phase: FloatArray,
+    dt: float,
+    replan_s: float,
+    min_horizon_s: float,
+    horizon_s: float,
+    trust_s: float,
+    turn_horizon: float,
+    iterations: int,
+    edge_tol: float,
+    young: NDArray[np.bool_],
+    target: FloatArray,
+    shift: FloatArray,
+    new_edge: FloatArray,
+    set_edge: NDArray[np.bool_],
+) -> bool:
+    """``NearOptimal._track`` for ``rows``; False: use numpy (which raises the error).
+
+    Everything but ``rows`` (into the law's ``edges`` (E, M, 4), which is only read)
+    and the scalars is already taken at ``rows``: ``plan_k``, ``plan_age``,
+    ``speed``, ``heading``, ``cmax`` (n,), ``to_goal`` (n, 2), ``r``, ``v`` (n, M, 2),
+    the rest (n, M). Writes which rows are tracked, their target and its change
+    over the next step, and the refined edges to store (``new_edge`` where
+    ``set_edge``), which the caller writes into the law's edges.
+    """
+    n, n_m = acc.shape
+    work = _turn.work()
+    most = _weave.samples(turn_horizon, _SAMPLE_S)
+    sq = np.empty(most + 1)
+    taus = np.empty(most + 1)
+    slot = np.zeros(n, dtype=np.int64)
+    any_young = False
+    for i in range(n):
+        k = plan_k[i]
+        yg = 0 < k <= 4 * n_m and plan_age[i] < replan_s
+        if not yg:
+            k = 0
+        slot[i] = max(k - 1, 0)
+        j = slot[i] // 4
+        if acc[i, j] != 0.0:
+            warm = edges[rows[i], j, slot[i] % 4]
+            yg = yg and math.isfinite(warm) and not manoeuvring[i, j]
+        young[i] = yg
+        any_young = any_young or yg
+        set_edge[i] = False
+    if not any_young:
+        for i in range(n):
+            target[i] = 0.0
+            shift[i] = 0.0
+        return True
+    for i in range(n):
+        tracked, edge, turn, stored, edge_new, ok = _track_one(
+            i, rows[i], plan_k[i], plan_age[i], acc, edges, manoeuvring, r, v, speed[i], ride,
+            heading[i], cmax[i], to_goal[i, 0], to_goal[i, 1], mask, floor, man, omega, amp,
+            phase, dt, replan_s, min_horizon_s, horizon_s, trust_s, turn_horizon, iterations,
+            edge_tol, work, sq, taus,
+        )  # fmt: skip
+        if not ok:
+            return False
+        young[i] = tracked
+        target[i] = edge
+        shift[i] = turn
+        set_edge[i] = stored
+        new_edge[i] = edge_new
+    return True
+
+
+def _track_one(
+    i: int,
+    row: int,
+    k: int,
+    age: float,
+    acc: FloatArray,
+    edges: FloatArray,
+    manoeuvring: NDArray[np.bool_],
+    r: FloatArray,
+    v: FloatArray,
+    speed: float,
+    ride: FloatArray,
+    heading: float,
+    cmax: float,
+    gx: float,
+    gy: float,
+    mask: NDArray[np.bool_],
+    floor: FloatArray,
+    man: NDArray[np.bool_],
+    omega: FloatArray,
+    amp: FloatArray,
+    phase: FloatArray,
+    dt: float,
+    replan_s: float,
+    min_horizon_s: float,
+    horizon_s: float,
+    trust_s: float,
+    turn_horizon: float,
+    iterations: int,
+    edge_tol: float,
+    work: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    sq: FloatArray,
+    taus: FloatArray,
+) -> tuple[bool, float, float, bool, float, bool]:
+    # one row of NearOptimal._track (row i of the gathered arrays, row ``row`` of the
+    # law's edges): (tracked, target, its change over the step, store an edge, the
+    # edge, computed)
+    n_m = acc.shape[1]
+    yg = 0 < k <= 4 * n_m and age < replan_s
+    if not yg:
+        k = 0
+    slot = max(k - 1, 0)
+    j = slot // 4
+    which = slot % 4
+    turns = acc[i, j] != 0.0
+    warm = edges[row, j, which]
+    if turns:
+        yg = yg and math.isfinite(warm) and not manoeuvring[i, j]
+    rx = r[i, j, 0]
+    ry = r[i, j, 1]
+    vx = v[i, j, 0]
+    vy = v[i, j, 1]
+    edge, exists = _kernel._cone_edge(rx, ry, vx, vy, speed, ride[i, j], which)
+    yg = yg and (exists or turns)
+    to_goal_s = math.sqrt(gx * gx + gy * gy) / speed
+    stored = False
+    edge_new = 0.0
+    if yg and turns:
+        weaves = omega[i, j] > 0.0
+        fast = man[i, j]
+        cap = horizon_s if (fast or weaves) else turn_horizon
+        good, found, _, ok = _refine_one(
+            warm, speed, rx, ry, vx, vy, acc[i, j], fast, omega[i, j], amp[i, j], phase[i, j],
+            _mn(to_goal_s, cap), ride[i, j], 1.0 if which % 2 == 0 else -1.0, heading, cmax,
+            trust_s, turn_horizon, iterations, edge_tol, work, sq, taus,
+        )  # fmt: skip
+        if not ok:
+            return False, 0.0, 0.0, False, 0.0, False
+        edge = good
+        yg = found
+        stored = True
+        edge_new = good if found else np.nan
+    yg = yg and abs(_wrap(edge - heading)) <= 2.0 * cmax * dt
+    velx = speed * math.cos(edge)
+    vely = speed * math.sin(edge)
+    _, t_star = _hmd(rx, ry, vx - velx, vy - vely, np.inf)
+    if turns:
+        t_star = _mx(t_star, _mn(min_horizon_s, to_goal_s))
+    h = _mn(t_star, horizon_s)
+    for m in range(n_m):
+        d, _, ok = _least_pair(
+            r[i, m, 0], r[i, m, 1], v[i, m, 0], v[i, m, 1], acc[i, m], mask[i, m],
+            man[i, m], omega[i, m], amp[i, m], phase[i, m], 0.0, velx, vely, h,
+            trust_s, turn_horizon, work, sq, taus,
+        )  # fmt: skip
+        if not ok:
+            return False, 0.0, 0.0, False, 0.0, False
+        if not (d >= floor[i, m] or not mask[i, m]):
+            yg = False
+    ahead, _ = _kernel._cone_edge(
+        rx + (vx - velx) * dt, ry + (vy - vely) * dt, vx, vy, speed, ride[i, j], which
+    )  # fmt: skip
+    return yg, edge, 0.0 if turns else _wrap(ahead - edge), stored, edge_new, True
+
+
+def _goal_inside(
+    px: float, py: float, psi: float, v: float, c: float, gx: float, gy: float, chi_g: float
+) -> bool:  # NearOptimal._goal_inside_turn, one encounter (turning.turn_circle inlined)
+    w = _wrap(chi_g - psi)
+    toward = 1.0 if w > 0.0 else (-1.0 if w < 0.0 else 0.0)
+    vx = v * math.cos(psi)
+    vy = v * math.sin(psi)
+    s = math.sqrt(vx * vx + vy * vy)
+    rate = toward * v * c / s if s > 0.0 else 0.0
+    if abs(rate) * STRAIGHT_RADIUS <= s or not math.isfinite(rate):
+        return False
+    inv = 1.0 / rate
+    ox = gx - (px - inv * vy)
+    oy = gy - (py + inv * vx)
+    radius = s * abs(inv) * (1.0 - 1e-9)
+    return ox * ox + oy * oy < radius * radius
+
+
+def _clear_of_all(
+    e: int,
+    r: FloatArray,
+    v: FloatArray,
+    acc: FloatArray,
+    mask: NDArray[np.bool_],
+    man: NDArray[np.bool_],
+    omega: FloatArray,
+    amp: FloatArray,
+    phase: FloatArray,
+    floor: FloatArray,
+    velx: float,
+    vely: float,
+    h: float,
+    trust_s: float,
+    turn_horizon: float,
+    work: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    sq: FloatArray,
+    taus: FloatArray,
+) -> tuple[bool, bool]:
+    # every intruder of encounter e kept at floor[e] flying (velx, vely) over h: (clear,
+    # computed), NearOptimal._least_distance for one candidate, then the law's test
+    clear = True
+    for m in range(acc.shape[1]):
+        d, _, ok = _least_pair(
+            r[e, m, 0], r[e, m, 1], v[e, m, 0], v[e, m, 1], acc[e, m], mask[e, m], man[e, m],
+            omega[e, m], amp[e, m], phase[e, m], 0.0, velx, vely, h, trust_s, turn_horizon,
+            work, sq, taus,
+        )  # fmt: skip
+        if not ok:
+            return False, False
+        if not (d >= floor[e, m] or not mask[e, m]):
+            clear = False
+    return clear, True
+
+
+def track_step(
+    position: FloatArray,
+    heading: FloatArray,
+    speed: FloatArray,
+    cmax: FloatArray,
+    goal: FloatArray,
+    rp: FloatArray,
+    r: FloatArray,
+    ivel: FloatArray,
+    mask: NDArray[np.bool_],
+    active: NDArray[np.bool_],
+    acc: FloatArray,
+    manoeuvring: NDArray[np.bool_],
+    man: NDArray[np.bool_],
+    omega: FloatArray,
+    amp: FloatArray,
+    phase: FloatArray,
+    plan_k: NDArray[np.int64],
+    plan_age: FloatArray,
+    side: NDArray[np.int8],
+    target: FloatArray,
+    edges: FloatArray,
+    last_turn: NDArray[np.int8],
+    last_sign: NDArray[np.int8],
+    reversals: FloatArray,
+    prm: FloatArray,
+    iterations: int,
+    ride: FloatArray,
+    floor: FloatArray,
+    u: FloatArray,
+    out_side: NDArray[np.int8],
+    conflict: NDArray[np.bool_],
+) -> bool:
+    """``NearOptimal.command`` after the weave fit, where every encounter is clear or tracked.
+
+    Any intruders (straight, static, turning, fast manoeuvring, weaving). For each
+    encounter: the riding radii and floors, the goal bearing's check, the tracking
+    of the committed edge (:func:`_track_one`) where it is not clear, the tracker
+    and the goal's last steps; then, only when every encounter got that far, the
+    law's bookkeeping (the sign hold, the reversal count, the plan, the side, the
+    held target, the edges), which is all this writes to the law's state. False
+    (and the state untouched) where an encounter needs more: a full plan, a turn
+    onto the goal bearing of more than a step, or a state the numpy code would
+    reject; the caller then runs the numpy code.
+
+    ``r`` (E, M, 2) is the intruders' positions relative to the ownship; ``prm``
+    the law's parameters in the order of ``NearOptimal._kernel_params``; ``ride``,
+    ``floor`` (E, M) work arrays; ``u``, ``out_side``, ``conflict`` (E,) the command.
+    """
+    (dt, buffer_ratio, buffer_m, man_buffer, commit_ratio, horizon_s, min_horizon_s,
+     replan_s, deadband, reverse_deadband, decay, trust_s, turn_horizon, edge_tol) = (
+        prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7], prm[8], prm[9],
+        prm[10], prm[11], prm[12], prm[13],
+    )  # fmt: skip
+    n_e, n_m = acc.shape
+    work = _turn.work()
+    most = _weave.samples(turn_horizon, _SAMPLE_S)
+    sq = np.empty(most + 1)
+    taus = np.empty(most + 1)
+    tgt = np.empty(n_e)
+    best = np.empty(n_e, dtype=np.int64)
+    clear_e = np.empty(n_e, dtype=np.bool_)
+    set_edge = np.empty(n_e, dtype=np.bool_)
+    new_edge = np.empty(n_e)
+    for e in range(n_e):
+        px = position[e, 0]
+        py = position[e, 1]
+        psi = heading[e]
+        v = speed[e]
+        c = cmax[e]
+        base = rp[e] * (1.0 + buffer_ratio) + buffer_m
+        for m in range(n_m):
+            ride[e, m] = base + (man_buffer * rp[e] if manoeuvring[e, m] else 0.0)
+        tx = goal[e, 0] - px
+        ty = goal[e, 1] - py
+        dist_goal = math.sqrt(tx * tx + ty * ty)
+        chi_g = math.atan2(ty, tx)
+        velx = v * math.cos(chi_g)
+        vely = v * math.sin(chi_g)
+        horizon_g = _mn(dist_goal / max(v, 1e-9), horizon_s)
+        # the goal bearing being flown (plan 0) stays clear down to commit_ratio Rp
+        for m in range(n_m):
+            dist = math.sqrt(r[e, m, 0] * r[e, m, 0] + r[e, m, 1] * r[e, m, 1])
+            keep = commit_ratio * rp[e] if plan_k[e] == 0 else 0.5 * (rp[e] + ride[e, m])
+            floor[e, m] = _mn(keep, dist) * (1.0 - 1e-9) - 1e-6
+        clear, ok = _clear_of_all(
+            e, r, ivel, acc, mask, man, omega, amp, phase, floor, velx, vely, horizon_g,
+            trust_s, turn_horizon, work, sq, taus,
+        )  # fmt: skip
+        if not ok:
+            return False
+        for m in range(n_m):  # every other check keeps halfway to the riding radius
+            dist = math.sqrt(r[e, m, 0] * r[e, m, 0] + r[e, m, 1] * r[e, m, 1])
+            floor[e, m] = _mn(0.5 * (rp[e] + ride[e, m]), dist) * (1.0 - 1e-9) - 1e-6
+        clear_e[e] = clear
+        set_edge[e] = False
+        new_edge[e] = 0.0
+        if clear and active[e] and abs(_wrap(chi_g - psi)) > c * dt:
+            return False  # the turn onto the goal bearing: checked in numpy
+        aim = chi_g
+        shift = 0.0
+        best[e] = 0
+        out_side[e] = 0
+        if not clear and active[e]:
+            if not replan_s > 0.0:
                 return False
-            if f < 0.0:
-                blocked = probe
-                f_blocked = f
+            tracked, edge, turn, stored, edge_new, ok = _track_one(
+                e, e, plan_k[e], plan_age[e], acc, edges, manoeuvring, r, ivel, v, ride, psi,
+                c, tx, ty, mask, floor, man, omega, amp, phase, dt, replan_s, min_horizon_s,
+                horizon_s, trust_s, turn_horizon, iterations, edge_tol, work, sq, taus,
+            )  # fmt: skip
+            if not (ok and tracked):
+                return False  # a full plan
+            aim = edge
+            shift = turn
+            best[e] = plan_k[e]
+            out_side[e] = side[e]
+            set_edge[e] = stored
+            new_edge[e] = edge_new
+        tgt[e] = aim
+        # the tracker (dead-beat, with feed-forward), as NearOptimal.command
+        u0 = _kernel._saturate(_wrap(aim - psi) / dt, c)
+        half = 0.5 * u0 * dt
+        step = v * dt * _sinc(half / np.pi)
+        p2x = px + step * math.cos(psi + half)
+        p2y = py + step * math.sin(psi + half)
+        if best[e] == 0:
+            target2 = math.atan2(goal[e, 1] - p2y, goal[e, 0] - p2x)
+            if dist_goal < 5.0 * v * dt and abs(_wrap(chi_g - psi)) < 0.05:
+                target2 = psi
+            if (
+                active[e]
+                and dist_goal <= 2.0 * v / max(c, 1e-12)
+                and _goal_inside(px, py, psi, v, c, goal[e, 0], goal[e, 1], chi_g)
+            ):
+                ahead, ok = _clear_of_all(
+                    e, r, ivel, acc, mask, man, omega, amp, phase, floor, v * math.cos(psi),
+                    v * math.sin(psi), min_horizon_s, trust_s, turn_horizon, work, sq, taus,
+                )  # fmt: skip
+                if not ok:
+                    return False
+                if ahead:
+                    target2 = psi
+        else:
+            target2 = aim + shift
+        uu = _wrap(target2 - psi) / dt
+        if abs(uu) < deadband * c:
+            uu = 0.0
+        u[e] = _kernel._saturate(uu, c)
+    # every encounter clear or tracked: the law's bookkeeping (NearOptimal.command, its
+    # end, with _hold_sign and _count_reversals on a step without a change of plan)
+    for e in range(n_e):
+        uu = u[e]
+        sign = 1 if uu > 0.0 else (-1 if uu < 0.0 else 0)
+        if sign == -last_turn[e] and abs(uu) < reverse_deadband * cmax[e]:
+            u[e] = 0.0
+        elif active[e] and sign != 0:
+            last_turn[e] = sign
+        if active[e]:
+            reversals[e] = reversals[e] * decay
+            if abs(u[e]) >= _kernel.REVERSAL_TURN * cmax[e] and sign != 0:
+                last_sign[e] = sign
+            plan_k[e] = best[e]
+            plan_age[e] += dt
+            side[e] = out_side[e]
+        if active[e] and best[e] != 0:
+            psi = heading[e]
+            if abs(_wrap(tgt[e] - psi)) <= cmax[e] * dt:
+                target[e] = _wrap(psi + u[e] * dt)
             else:
-                clear = probe
-                f_clear = f
-            step *= 2.0
-        bracketed = math.isfinite(blocked) and math.isfinite(clear)
-        lo = blocked if bracketed else 0.0
-        f_lo = f_blocked if bracketed else -1.0
-        hi = clear if bracketed else 0.0
-        f_hi = f_clear if bracketed else 1.0
-        kept = 0
-        for _ in range(iterations):
-            if not (bracketed and f_hi > edge_tol):
-                break
-            den = f_hi - f_lo
-            mid = hi - f_hi * (hi - lo) / den if den > 0.0 else hi
-            fm, ok = _gap(mid, *pair, work, sq, taus)
-            if not ok:
-                return False
-            if fm >= 0.0:
-                if kept == 1:
-                    f_lo = 0.5 * f_lo
-                f_hi = fm
-                hi = mid
-                kept = 1
-            else:
-                f_lo = fm
-                if kept == -1:
-                    f_hi = 0.5 * f_hi
-                lo = mid
-                kept = -1
-        good[i] = hi if bracketed else start[i]
-        found[i] = bracketed
-        clear_start[i] = clear0
+                target[e] = tgt[e]
+        else:
+            target[e] = np.nan
+        conflict[e] = best[e] != 0 and active[e]
+        if clear_e[e]:
+            edges[e, :, :] = np.nan
+        if set_edge[e]:
+            slot = max(best[e] - 1, 0)
+            edges[e, slot // 4, slot % 4] = new_edge[e]
     return True

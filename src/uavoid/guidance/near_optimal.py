@@ -48,7 +48,7 @@ from uavoid.conflict.turn_distance import least_distance_turn
 from uavoid.conflict.turning import turn_circle
 from uavoid.errors import InputError
 from uavoid.guidance import _near_optimal_kernel as _kernel
-from uavoid.guidance import _predict_kernel
+from uavoid.guidance import _predict_kernel, _weave_kernel
 from uavoid.guidance.base import Command, Observation, register_law, saturate
 from uavoid.guidance.cone import cone_edges, hmd_straight
 from uavoid.guidance.tangents import maneuver_paths
@@ -348,11 +348,11 @@ class NearOptimalParams:
         How far beyond a slowly passed edge those headings are, degrees, in [0, 90)
         (40). 0 turns them off.
     compiled : bool
-        Take the steps on which every encounter's intruders fly straight or stand
-        still and the goal bearing is clear, or the committed edge is only tracked,
-        in compiled code, where numba is installed (the ``fast`` extra; True), and
-        the predictions of the other steps (least distances, intruder states, the
-        refinement of a turning intruder's edges) too. The
+        Take the steps on which every encounter's goal bearing is clear, or its
+        committed edge is only tracked, in compiled code, where numba is installed
+        (the ``fast`` extra; True), and the weave fit and the predictions of the
+        other steps (least distances, intruder states, the refinement of a turning
+        intruder's edges) too. The
         commands are those of the numpy code; False keeps the numpy code for every
         step.
     """
@@ -430,8 +430,13 @@ class NearOptimal:
         self._least: Callable[..., bool] | None = None
         self._ahead: Callable[..., None] | None = None
         self._refine: Callable[..., bool] | None = None
+        self._track_k: Callable[..., bool] | None = None
+        self._fit: Callable[..., bool] | None = None
+        self._step_k: Callable[..., bool] | None = None
         if kernels is not None:
-            self._least, self._ahead, self._refine = kernels
+            self._least, self._ahead, self._refine, self._track_k, self._step_k = kernels
+            weave_kernels = _weave_kernel.compiled()
+            self._fit = None if weave_kernels is None else weave_kernels[2]
         self.reset(0)
 
     def reset(self, n_encounters: int) -> None:
@@ -476,6 +481,10 @@ class NearOptimal:
         # (unless its weave is known)
         fast = vt[..., 0] ** 2 + vt[..., 1] ** 2 > (prm.manoeuvre_fast_ratio * speed[:, None]) ** 2
         self._man_fast = self._manoeuvring & fast & (self._wave.omega == 0.0)
+        if self._step_k is not None:  # every encounter clear or tracked: compiled
+            done = self._track_step(obs, r)
+            if done is not None:
+                return done
         ride = (obs.safety_radius * (1.0 + prm.buffer_ratio) + prm.buffer_m)[:, None] + np.where(
             self._manoeuvring, prm.manoeuvre_buffer_ratio * obs.safety_radius[:, None], 0.0
         )  # (E, M)
@@ -752,6 +761,10 @@ class NearOptimal:
         self._wave = _no_wave(shape)
         if lag < 1:
             return
+        if self._fit is not None and self._manoeuvring.any():  # compiled, the same bits
+            history, manoeuvring = _owned(self._history), _owned(self._manoeuvring)
+            if self._fit(history, manoeuvring, dt, lag, self.params.weave_tol, *self._wave):
+                return
         ee, mm = np.nonzero(self._manoeuvring)
         if ee.size == 0:
             return
@@ -1016,6 +1029,10 @@ class NearOptimal:
         the next step.
         """
         n = rows.size
+        if self._track_k is not None:  # compiled, the same bits (unless it declines)
+            done = self._track_compiled(obs, rows, r, floor, ride)
+            if done is not None:
+                return done
         k = self._plan_k[rows]
         # (an edge only: a heading turned beyond a slowly passed edge is planned afresh)
         young = (k > 0) & (k <= 4 * obs.n_intruders) & (self._plan_age[rows] < self.params.replan_s)
@@ -1070,6 +1087,79 @@ class NearOptimal:
         ahead = r_j + (v_j - vel) * obs.dt
         e2, _ = cone_edges(ahead, v_j, speed, ride_j)
         return young, target, np.where(turns, 0.0, _wrap(e2[idx, which] - target))
+
+    def _track_step(self, obs: Observation, r: FloatArray) -> Command | None:
+        """The rest of the step in compiled code (``_predict_kernel.track_step``), or None.
+
+        None (and the law's state untouched) where an encounter needs a full plan or
+        the numpy check of a turn onto the goal bearing.
+        """
+        assert self._step_k is not None
+        prm = self.params
+        e, m = obs.n_encounters, obs.n_intruders
+        if self._edges is None or self._edges.shape[:2] != (e, m):
+            self._edges = np.full((e, m, 4), np.nan)
+        knobs = np.array([
+            obs.dt, prm.buffer_ratio, prm.buffer_m, prm.manoeuvre_buffer_ratio, prm.commit_ratio,
+            prm.horizon_s, prm.min_horizon_s, prm.replan_s, prm.deadband, prm.reverse_deadband,
+            self._decay(obs.dt), min(prm.manoeuvre_turn_s, prm.turn_horizon_s),
+            prm.turn_horizon_s, _EDGE_TOL_M,
+        ])  # fmt: skip
+        state = (
+            self._acc, self._manoeuvring, self._man_fast, *self._wave, self._plan_k,
+            self._plan_age, self._side, self._target, self._edges, self._last_turn,
+            self._last_sign, self._reversals,
+        )  # fmt: skip
+        if not all(a.flags.c_contiguous and a.flags.writeable for a in state):
+            return None  # (the kernel writes into the law's own arrays)
+        u = np.empty(e)
+        side = np.empty(e, dtype=np.int8)
+        conflict = np.empty(e, dtype=bool)
+        own = (obs.position, obs.heading, obs.speed, obs.max_turn_rate, obs.goal)
+        seen = (obs.safety_radius, r, obs.intruder_velocity, obs.intruder_mask, obs.active)
+        done = self._step_k(
+            *[_owned(a) for a in (*own, *seen)], *state, knobs, prm.turning_iterations,
+            np.empty((e, m)), np.empty((e, m)), u, side, conflict,
+        )  # fmt: skip
+        if not done:
+            return None
+        return Command(turn_rate=u, conflict=conflict, side=side)
+
+    def _track_compiled(
+        self,
+        obs: Observation,
+        rows: NDArray[np.int64],
+        r: FloatArray,
+        floor: FloatArray,
+        ride: FloatArray,
+    ) -> tuple[NDArray[np.bool_], FloatArray, FloatArray] | None:
+        """:meth:`_track` in compiled code (``_predict_kernel.track_rows``), or None."""
+        assert self._track_k is not None and self._edges is not None
+        prm = self.params
+        n = rows.size
+        wave = self._wave.take(rows)
+        young, target, shift = np.empty(n, dtype=bool), np.empty(n), np.empty(n)
+        new_edge, set_edge = np.empty(n), np.empty(n, dtype=bool)
+        args = (
+            rows, self._plan_k[rows], self._plan_age[rows], self._acc[rows], self._edges,
+            self._manoeuvring[rows], r, obs.intruder_velocity[rows], obs.speed[rows], ride,
+            obs.heading[rows], obs.max_turn_rate[rows], obs.goal[rows] - obs.position[rows],
+            obs.intruder_mask[rows], floor, self._man_fast[rows], wave.omega, wave.amp,
+            wave.phase,
+        )  # fmt: skip
+        done = self._track_k(
+            *[_owned(a) for a in args], obs.dt, prm.replan_s, prm.min_horizon_s, prm.horizon_s,
+            min(prm.manoeuvre_turn_s, prm.turn_horizon_s), prm.turn_horizon_s,
+            prm.turning_iterations, _EDGE_TOL_M, young, target, shift, new_edge, set_edge,
+        )  # fmt: skip
+        if not done:
+            return None
+        if set_edge.any():
+            sel = np.flatnonzero(set_edge)
+            k = self._plan_k[rows[sel]]
+            slot = np.maximum(k - 1, 0)
+            self._edges[rows[sel], slot // 4, slot % 4] = new_edge[sel]
+        return young, target, shift
 
     def _manoeuvre(
         self,
