@@ -1,7 +1,8 @@
-"""The compiled step of ``near-optimal`` gives the commands of its numpy code, bit for bit."""
+"""The compiled steps and predictions of ``near-optimal`` give its numpy code's bits."""
 
 from __future__ import annotations
 
+import inspect
 import sys
 
 import numpy as np
@@ -9,8 +10,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from uavoid.conflict import turn_distance
 from uavoid.guidance import _near_optimal_kernel as kernel
-from uavoid.guidance import near_optimal
+from uavoid.guidance import _predict_kernel as pk
+from uavoid.guidance import near_optimal, weave
 from uavoid.guidance.base import Observation
 from uavoid.guidance.near_optimal import NearOptimal, _Wave
 from uavoid.io.scenario_file import load_scenario
@@ -189,3 +192,15 @@ def test_the_compiled_predictions_are_the_numpy_bits(seed: int) -> None:
     for args in ((r, v, acc, man, tau), (r, v, acc, man, tau, wave), (r, v, 0 * acc, man, tau)):
         for x, y in zip(fast._predict(*args), slow._predict(*args), strict=True):  # type: ignore[arg-type]
             np.testing.assert_array_equal(x, y)
+
+
+def test_the_prediction_kernel_keeps_the_numpy_constants() -> None:
+    assert pk._MAX_TURN_RATE == turn_distance.MAX_TURN_RATE
+    assert pk._TINY_RATE == turn_distance._TINY_RATE
+    assert (
+        pk._TOLERANCE
+        == inspect.signature(turn_distance.least_distance_turn).parameters["tol"].default
+    )
+    assert (
+        pk._SAMPLE_S == inspect.signature(weave.least_distance_weave).parameters["sample_s"].default
+    )

@@ -1,4 +1,4 @@
-"""The compiled predictions of ``near-optimal``: least distances and states (optional: numba).
+"""The compiled predictions and tracking step of ``near-optimal`` (optional: numba).
 
 :func:`least_distances` does what ``NearOptimal._least_distance`` does (the least
 distance and its time to every intruder of every encounter, for every candidate
