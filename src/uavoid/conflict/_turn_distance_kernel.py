@@ -26,12 +26,13 @@ from __future__ import annotations
 
 import importlib.util
 import math
-import warnings
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from uavoid import _numba
 
 __all__ = ["AVAILABLE", "compiled_solver", "solve_one", "solve_pairs", "work"]
 
@@ -44,7 +45,8 @@ _REFINE = 4
 _PER_TURN = 1.0 / 0.5  # 1 / turn_distance._TURN_PER_CELL
 _PER_SAG = 1.0 / (8.0 * 50.0)  # 1 / (8 turn_distance._SAG)
 _HELPERS = (
-    "_mn", "_mx", "_fmn", "_fmx", "_argmin", "_first_cells", "_solve_pair", "solve_one", "work",
+    "_mn", "_mx", "_fmn", "_fmx", "_argmin", "_first_cells", "_evaluate", "_solve_pair",
+    "solve_one", "work",
 )  # fmt: skip
 _compiled: Callable[..., None] | None = None
 
@@ -59,19 +61,12 @@ def compiled_solver() -> Callable[..., None] | None:
     """
     global _compiled, AVAILABLE
     if _compiled is None and AVAILABLE:
-        try:
-            import numba
-        except ImportError as err:  # pragma: no cover - numba present but broken
+        jit = _numba.jit("least_distance_turn")
+        if jit is None:
             AVAILABLE = False
-            warnings.warn(
-                f"numba cannot be imported ({err}); least_distance_turn runs its numpy code",
-                stacklevel=2,
-            )
             return None
-        space = globals()
-        for name in _HELPERS:  # called by their global names
-            space[name] = numba.njit(cache=True, error_model="numpy")(space[name])
-        solver: Any = numba.njit(cache=True, error_model="numpy")(solve_pairs)
+        _numba.jit_globals(globals(), _HELPERS, jit)
+        solver: Any = jit(solve_pairs)
         # compiled (or loaded from the cache) now, not in the first call that is timed
         one = [np.ones(1) for _ in range(9)]
         solver(*one, 1e-3, np.empty(1), np.empty(1))
@@ -131,6 +126,30 @@ def _first_cells(span: float, arate: float, acc: float) -> int:  # turn_distance
     return k
 
 
+def _evaluate(
+    t: float,
+    rx: float,
+    ry: float,
+    vx: float,
+    vy: float,
+    ox: float,
+    oy: float,
+    half_rate: float,
+    chord: float,
+) -> tuple[float, float, float, float, float, float]:  # turn_distance._evaluate, one time
+    y = t * half_rate
+    ec = math.cos(y)
+    es = math.sin(y)
+    c = es * chord
+    px = ec * vx - es * vy
+    py = ec * vy + es * vx
+    vix = px * ec - py * es
+    viy = px * es + py * ec
+    qx = c * px + rx - ox * t
+    qy = c * py + ry - oy * t
+    return qx, qy, vix - ox, viy - oy, vix, viy
+
+
 def _solve_pair(
     rx: float,
     ry: float,
@@ -161,18 +180,7 @@ def _solve_pair(
     qmax = -np.inf
     for j in range(k + 1):
         t = float(j) * h
-        y = t * half_rate
-        ec = math.cos(y)
-        es = math.sin(y)
-        c = es * chord
-        px = ec * vx - es * vy
-        py = ec * vy + es * vx
-        vix = px * ec - py * es
-        viy = px * es + py * ec
-        qx = c * px + rx - ox * t
-        qy = c * py + ry - oy * t
-        wx = vix - ox
-        wy = viy - oy
+        qx, qy, wx, wy, _, _ = _evaluate(t, rx, ry, vx, vy, ox, oy, half_rate, chord)
         gj = qx * qx + qy * qy
         qn = math.sqrt(gj)
         qmax = _mx(qmax, qn)
@@ -236,18 +244,7 @@ def _solve_pair(
         curv = 0.0
         gg = 0.0
         for last in range(2):
-            y = tt * half_rate
-            ec = math.cos(y)
-            es = math.sin(y)
-            c = es * chord
-            px = ec * vx - es * vy
-            py = ec * vy + es * vx
-            vix = px * ec - py * es
-            viy = px * es + py * ec
-            qx = c * px + rx - ox * tt
-            qy = c * py + ry - oy * tt
-            wx = vix - ox
-            wy = viy - oy
+            qx, qy, wx, wy, vix, viy = _evaluate(tt, rx, ry, vx, vy, ox, oy, half_rate, chord)
             slope = qx * wx + qy * wy
             curv = wx * wx + wy * wy
             curv -= rate * (qx * viy - qy * vix)

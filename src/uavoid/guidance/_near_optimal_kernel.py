@@ -28,12 +28,12 @@ from __future__ import annotations
 
 import importlib.util
 import math
-import warnings
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
+from uavoid import _numba
 from uavoid.conflict.turning import STRAIGHT_RADIUS
 
 __all__ = ["AVAILABLE", "MIN_SPEED", "REVERSAL_TURN", "clear_step", "compiled_clear_step"]
@@ -43,7 +43,7 @@ __all__ = ["AVAILABLE", "MIN_SPEED", "REVERSAL_TURN", "clear_step", "compiled_cl
 AVAILABLE = importlib.util.find_spec("numba") is not None
 _HELPERS = (
     "_wrap", "_saturate", "_sinc", "_least_straight", "_cone_edge", "_straight_clear",
-    "_goal_target", "_fill_floor",
+    "_goal_inside", "_goal_target", "_fill_floor", "_bookkeep",
 )  # fmt: skip
 _compiled: Callable[..., bool] | None = None
 
@@ -60,19 +60,12 @@ def compiled_clear_step() -> Callable[..., bool] | None:
     """
     global _compiled, AVAILABLE
     if _compiled is None and AVAILABLE:
-        try:
-            import numba
-        except ImportError as err:  # pragma: no cover - numba present but broken
+        jit = _numba.jit("near-optimal")
+        if jit is None:
             AVAILABLE = False
-            warnings.warn(
-                f"numba cannot be imported ({err}); near-optimal runs its numpy code",
-                stacklevel=2,
-            )
             return None
-        space = globals()
-        for name in _HELPERS:  # the step calls them by their global names
-            space[name] = numba.njit(cache=True, error_model="numpy")(space[name])
-        step = numba.njit(cache=True, error_model="numpy")(clear_step)
+        _numba.jit_globals(globals(), _HELPERS, jit)  # the step calls them by these names
+        step = jit(clear_step)
         _warm_up(step)
         _compiled = step
     return _compiled
@@ -202,26 +195,85 @@ def _goal_target(
     target2 = math.atan2(goal[e, 1] - p2y, goal[e, 0] - p2x)
     if dist_goal < 5.0 * v * dt and abs(_wrap(chi_g - psi)) < 0.05:
         target2 = psi
-    if active and dist_goal <= 2.0 * v / max(c, 1e-12):
-        # the goal inside the turn circle toward it (NearOptimal._goal_inside_turn)
-        w = _wrap(chi_g - psi)
-        toward = 1.0 if w > 0.0 else (-1.0 if w < 0.0 else 0.0)
-        vx = v * math.cos(psi)
-        vy = v * math.sin(psi)
-        s = math.sqrt(vx * vx + vy * vy)
-        rate = toward * v * c / s if s > 0.0 else 0.0
-        if abs(rate) * STRAIGHT_RADIUS <= s or not math.isfinite(rate):
-            rate = 0.0
-        if rate != 0.0:
-            inv = 1.0 / rate
-            ox = goal[e, 0] - (px - inv * vy)
-            oy = goal[e, 1] - (py + inv * vx)
-            radius = s * abs(inv) * (1.0 - 1e-9)
-            if ox * ox + oy * oy < radius * radius and _straight_clear(
-                e, px, py, ipos, ivel, mask, floor, vx, vy, min_horizon_s
-            ):
-                target2 = psi
+    if (
+        active
+        and dist_goal <= 2.0 * v / max(c, 1e-12)
+        and _goal_inside(px, py, psi, v, c, goal[e, 0], goal[e, 1], chi_g)
+        and _straight_clear(
+            e, px, py, ipos, ivel, mask, floor, v * math.cos(psi), v * math.sin(psi),
+            min_horizon_s,
+        )
+    ):  # fmt: skip
+        target2 = psi
     return target2
+
+
+def _goal_inside(
+    px: float, py: float, psi: float, v: float, c: float, gx: float, gy: float, chi_g: float
+) -> bool:  # NearOptimal._goal_inside_turn, one encounter (turning.turn_circle inlined)
+    w = _wrap(chi_g - psi)
+    toward = 1.0 if w > 0.0 else (-1.0 if w < 0.0 else 0.0)
+    vx = v * math.cos(psi)
+    vy = v * math.sin(psi)
+    s = math.sqrt(vx * vx + vy * vy)
+    rate = toward * v * c / s if s > 0.0 else 0.0
+    if abs(rate) * STRAIGHT_RADIUS <= s or not math.isfinite(rate):
+        return False
+    inv = 1.0 / rate
+    ox = gx - (px - inv * vy)
+    oy = gy - (py + inv * vx)
+    radius = s * abs(inv) * (1.0 - 1e-9)
+    return ox * ox + oy * oy < radius * radius
+
+
+def _bookkeep(
+    e: int,
+    best: int,
+    aim: float,
+    new_side: int,
+    u: Any,
+    cmax: Any,
+    active: Any,
+    heading: Any,
+    dt: float,
+    reverse_deadband: float,
+    decay: float,
+    last_turn: Any,
+    last_sign: Any,
+    reversals: Any,
+    plan_k: Any,
+    plan_age: Any,
+    side: Any,
+    target: Any,
+) -> None:
+    """The law's bookkeeping of encounter ``e`` (NearOptimal.command, its end).
+
+    With :meth:`NearOptimal._hold_sign` and :meth:`NearOptimal._count_reversals` on a
+    step without a change of plan: the plan ``best`` (0: the goal bearing) and its
+    side are kept, and the heading held for the plan is the one this step ends on
+    once ``aim`` is reached, ``aim`` before.
+    """
+    uu = u[e]
+    sign = 1 if uu > 0.0 else (-1 if uu < 0.0 else 0)
+    if sign == -last_turn[e] and abs(uu) < reverse_deadband * cmax[e]:
+        u[e] = 0.0
+    elif active[e] and sign != 0:
+        last_turn[e] = sign
+    if active[e]:
+        reversals[e] = reversals[e] * decay
+        if abs(u[e]) >= REVERSAL_TURN * cmax[e] and sign != 0:
+            last_sign[e] = sign
+        plan_k[e] = best
+        plan_age[e] += dt
+        side[e] = new_side
+    if active[e] and best != 0:
+        psi = heading[e]
+        if abs(_wrap(aim - psi)) <= cmax[e] * dt:
+            target[e] = _wrap(psi + u[e] * dt)
+        else:
+            target[e] = aim
+    else:
+        target[e] = math.nan
 
 
 def clear_step(
@@ -358,36 +410,16 @@ def clear_step(
         if abs(uu) < deadband * c:
             uu = 0.0
         u[e] = _saturate(uu, c)
-    if all_done:  # the law's bookkeeping (NearOptimal.command, its end)
+    if all_done:  # the law's bookkeeping: a tracked plan and its side are kept
         for e in range(n_e):
-            # (NearOptimal._hold_sign and _count_reversals, no change of plan here)
-            uu = u[e]
-            sign = 1 if uu > 0.0 else (-1 if uu < 0.0 else 0)
-            if sign == -last_turn[e] and abs(uu) < reverse_deadband * cmax[e]:
-                u[e] = 0.0
-            elif active[e] and sign != 0:
-                last_turn[e] = sign
-            if active[e]:
-                reversals[e] = reversals[e] * decay
-                if abs(u[e]) >= REVERSAL_TURN * cmax[e] and sign != 0:
-                    last_sign[e] = sign
-            if tracked[e]:
-                plan_age[e] += dt  # the plan and the side are kept
-                # (the heading this step ends on, once the edge is reached)
-                psi = heading[e]
-                if abs(_wrap(tgt[e] - psi)) <= cmax[e] * dt:
-                    target[e] = _wrap(psi + u[e] * dt)
-                else:
-                    target[e] = tgt[e]
-                out_side[e] = side[e]
-                continue
-            if active[e]:
-                plan_k[e] = 0
-                plan_age[e] += dt
-                side[e] = 0
-            target[e] = math.nan
-            edges[e, :, :] = math.nan
-            out_side[e] = 0
+            out_side[e] = side[e] if tracked[e] else 0
+            _bookkeep(
+                e, plan_k[e] if tracked[e] else 0, tgt[e], out_side[e], u, cmax, active,
+                heading, dt, reverse_deadband, decay, last_turn, last_sign, reversals, plan_k,
+                plan_age, side, target,
+            )  # fmt: skip
+            if not tracked[e]:
+                edges[e, :, :] = math.nan
     return all_done
 
 

@@ -40,15 +40,14 @@ from __future__ import annotations
 
 import importlib.util
 import math
-import warnings
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from uavoid import _numba
 from uavoid.conflict import _turn_distance_kernel as _turn
-from uavoid.conflict.turning import STRAIGHT_RADIUS
 from uavoid.guidance import _near_optimal_kernel as _kernel
 from uavoid.guidance import _weave_kernel as _weave
 
@@ -64,11 +63,9 @@ _MAX_TURN_RATE = 1e4  # turn_distance.MAX_TURN_RATE
 _TINY_RATE = 1e-150  # turn_distance._TINY_RATE
 _TOLERANCE = 1e-3  # turn_distance.TOLERANCE, the law's (default) accuracy
 _SAMPLE_S = 1.0  # weave.least_distance_weave's default sample_s, the law's
-_EPS = float(np.finfo(np.float64).eps)
-_TWO_PI = 2.0 * math.pi
 _HELPERS = (
-    "_mn", "_mx", "_hmd", "_sinc", "_wrap", "_turn_state", "_least_turn", "_least_weave",
-    "_least_pair", "_gap", "_refine_one", "_track_one", "_goal_inside", "_clear_of_all",
+    "_hmd", "_turn_state", "_least_turn", "_least_weave", "_least_pair", "_gap", "_refine_one",
+    "_committed", "_track_one", "_clear_of_all",
 )  # fmt: skip
 _compiled: tuple[Callable[..., Any], ...] | None = None
 
@@ -86,19 +83,11 @@ def compiled() -> tuple[Callable[..., Any], ...] | None:
         if any(x is None for x in kernels):  # (the clear step's _cone_edge is called here)
             AVAILABLE = False
             return None
-        try:
-            import numba
-        except ImportError as err:  # pragma: no cover - numba present but broken
+        jit = _numba.jit("near-optimal")
+        if jit is None:
             AVAILABLE = False
-            warnings.warn(
-                f"numba cannot be imported ({err}); near-optimal runs its numpy code",
-                stacklevel=2,
-            )
             return None
-        space = globals()
-        jit = numba.njit(cache=True, error_model="numpy")
-        for name in _HELPERS:  # called by their global names
-            space[name] = jit(space[name])
+        _numba.jit_globals(globals(), _HELPERS, jit)
         least = jit(least_distances)
         # compiled (or loaded from the cache) now, not in the first call that is timed
         em, ek = np.ones((1, 1)), np.ones((1, 1))
@@ -159,24 +148,6 @@ def _hmd(rx: float, ry: float, wx: float, wy: float, horizon: float) -> tuple[fl
     return math.sqrt(dx * dx + dy * dy), t
 
 
-def _sinc(x: float) -> float:  # np.sinc
-    y = math.pi * x
-    if y == 0.0:
-        y = _EPS
-    return math.sin(y) / y
-
-
-def _wrap(a: float) -> float:  # near_optimal._wrap: np.pi - np.mod(np.pi - a, 2 pi)
-    x = math.pi - a
-    m = np.fmod(x, _TWO_PI)
-    if m != 0.0:
-        if m < 0.0:
-            m += _TWO_PI
-    else:
-        m = 0.0
-    return math.pi - m
-
-
 def _turn_state(
     rx: float, ry: float, vx: float, vy: float, a: float, t: float
 ) -> tuple[float, float, float, float]:
@@ -186,7 +157,7 @@ def _turn_state(
     acc = a if sp > 0.0 else 0.0
     w = acc / sp if sp > 0.0 else 0.0
     half = 0.5 * w * t
-    chord = sp * t * _sinc(half / np.pi)
+    chord = sp * t * _kernel._sinc(half / np.pi)
     mid = head + half
     psi = head + w * t
     return (
@@ -434,11 +405,11 @@ def _gap(
 ) -> tuple[float, bool]:
     # gap() of NearOptimal._refine_edges, one edge: _turn_onto from the origin, then the
     # least distance of the heading from where that turn ends, less the riding radius
-    delta = _wrap(heading - psi)
+    delta = _kernel._wrap(heading - psi)
     t1 = abs(delta) / cmax
     sign = 1.0 if delta > 0.0 else (-1.0 if delta < 0.0 else delta)  # np.sign
     half = 0.5 * sign * cmax * t1
-    chord = speed * t1 * _sinc(half / np.pi)
+    chord = speed * t1 * _kernel._sinc(half / np.pi)
     mid = psi + half
     p1x = 0.0 + chord * math.cos(mid)
     p1y = 0.0 + chord * math.sin(mid)
@@ -591,18 +562,6 @@ def _refine_one(
     return (hi if bracketed else start), bracketed, clear0, True
 
 
-def _mn(a: float, b: float) -> float:  # np.minimum
-    if a != a or b != b:
-        return a + b
-    return a if a < b else b
-
-
-def _mx(a: float, b: float) -> float:  # np.maximum
-    if a != a or b != b:
-        return a + b
-    return a if a > b else b
-
-
 def track_rows(
     rows: NDArray[np.int64],
     plan_k: NDArray[np.int64],
@@ -646,23 +605,14 @@ def track_rows(
     over the next step, and the refined edges to store (``new_edge`` where
     ``set_edge``), which the caller writes into the law's edges.
     """
-    n, n_m = acc.shape
+    n = acc.shape[0]
     work = _turn.work()
     most = _weave.samples(turn_horizon, _SAMPLE_S)
     sq = np.empty(most + 1)
     taus = np.empty(most + 1)
-    slot = np.zeros(n, dtype=np.int64)
     any_young = False
     for i in range(n):
-        k = plan_k[i]
-        yg = 0 < k <= 4 * n_m and plan_age[i] < replan_s
-        if not yg:
-            k = 0
-        slot[i] = max(k - 1, 0)
-        j = slot[i] // 4
-        if acc[i, j] != 0.0:
-            warm = edges[rows[i], j, slot[i] % 4]
-            yg = yg and math.isfinite(warm) and not manoeuvring[i, j]
+        yg, _, _ = _committed(i, rows[i], plan_k[i], plan_age[i], acc, edges, manoeuvring, replan_s)
         young[i] = yg
         any_young = any_young or yg
         set_edge[i] = False
@@ -686,6 +636,29 @@ def track_rows(
         set_edge[i] = stored
         new_edge[i] = edge_new
     return True
+
+
+def _committed(
+    i: int,
+    row: int,
+    k: int,
+    age: float,
+    acc: FloatArray,
+    edges: FloatArray,
+    manoeuvring: NDArray[np.bool_],
+    replan_s: float,
+) -> tuple[bool, int, float]:
+    # the plan being flown (k, age) of row i (row ``row`` of the law's edges), as
+    # NearOptimal._track reads it: whether it is an edge that may be tracked (an edge, not
+    # a heading beyond one; young; of an intruder not turning, or turning steadily with an
+    # edge found before), its slot (4 j + which) and that edge (the warm start)
+    yg = 0 < k <= 4 * acc.shape[1] and age < replan_s
+    slot = max(k - 1, 0) if yg else 0
+    j = slot // 4
+    warm = edges[row, j, slot % 4]
+    if acc[i, j] != 0.0:
+        yg = yg and math.isfinite(warm) and not manoeuvring[i, j]
+    return yg, slot, warm
 
 
 def _track_one(
@@ -725,17 +698,10 @@ def _track_one(
     # one row of NearOptimal._track (row i of the gathered arrays, row ``row`` of the
     # law's edges): (tracked, target, its change over the step, store an edge, the
     # edge, computed)
-    n_m = acc.shape[1]
-    yg = 0 < k <= 4 * n_m and age < replan_s
-    if not yg:
-        k = 0
-    slot = max(k - 1, 0)
+    yg, slot, warm = _committed(i, row, k, age, acc, edges, manoeuvring, replan_s)
     j = slot // 4
     which = slot % 4
     turns = acc[i, j] != 0.0
-    warm = edges[row, j, which]
-    if turns:
-        yg = yg and math.isfinite(warm) and not manoeuvring[i, j]
     rx = r[i, j, 0]
     ry = r[i, j, 1]
     vx = v[i, j, 0]
@@ -751,7 +717,7 @@ def _track_one(
         cap = horizon_s if (fast or weaves) else turn_horizon
         good, found, _, ok = _refine_one(
             warm, speed, rx, ry, vx, vy, acc[i, j], fast, omega[i, j], amp[i, j], phase[i, j],
-            _mn(to_goal_s, cap), ride[i, j], 1.0 if which % 2 == 0 else -1.0, heading, cmax,
+            _turn._mn(to_goal_s, cap), ride[i, j], 1.0 if which % 2 == 0 else -1.0, heading, cmax,
             trust_s, turn_horizon, iterations, edge_tol, work, sq, taus,
         )  # fmt: skip
         if not ok:
@@ -760,45 +726,24 @@ def _track_one(
         yg = found
         stored = True
         edge_new = good if found else np.nan
-    yg = yg and abs(_wrap(edge - heading)) <= 2.0 * cmax * dt
+    yg = yg and abs(_kernel._wrap(edge - heading)) <= 2.0 * cmax * dt
     velx = speed * math.cos(edge)
     vely = speed * math.sin(edge)
     _, t_star = _hmd(rx, ry, vx - velx, vy - vely, np.inf)
     if turns:
-        t_star = _mx(t_star, _mn(min_horizon_s, to_goal_s))
-    h = _mn(t_star, horizon_s)
-    for m in range(n_m):
-        d, _, ok = _least_pair(
-            r[i, m, 0], r[i, m, 1], v[i, m, 0], v[i, m, 1], acc[i, m], mask[i, m],
-            man[i, m], omega[i, m], amp[i, m], phase[i, m], 0.0, velx, vely, h,
-            trust_s, turn_horizon, work, sq, taus,
-        )  # fmt: skip
-        if not ok:
-            return False, 0.0, 0.0, False, 0.0, False
-        if not (d >= floor[i, m] or not mask[i, m]):
-            yg = False
+        t_star = _turn._mx(t_star, _turn._mn(min_horizon_s, to_goal_s))
+    h = _turn._mn(t_star, horizon_s)
+    clear, ok = _clear_of_all(
+        i, r, v, acc, mask, man, omega, amp, phase, floor, velx, vely, h, trust_s, turn_horizon,
+        work, sq, taus,
+    )  # fmt: skip
+    if not ok:
+        return False, 0.0, 0.0, False, 0.0, False
+    yg = yg and clear
     ahead, _ = _kernel._cone_edge(
         rx + (vx - velx) * dt, ry + (vy - vely) * dt, vx, vy, speed, ride[i, j], which
     )  # fmt: skip
-    return yg, edge, 0.0 if turns else _wrap(ahead - edge), stored, edge_new, True
-
-
-def _goal_inside(
-    px: float, py: float, psi: float, v: float, c: float, gx: float, gy: float, chi_g: float
-) -> bool:  # NearOptimal._goal_inside_turn, one encounter (turning.turn_circle inlined)
-    w = _wrap(chi_g - psi)
-    toward = 1.0 if w > 0.0 else (-1.0 if w < 0.0 else 0.0)
-    vx = v * math.cos(psi)
-    vy = v * math.sin(psi)
-    s = math.sqrt(vx * vx + vy * vy)
-    rate = toward * v * c / s if s > 0.0 else 0.0
-    if abs(rate) * STRAIGHT_RADIUS <= s or not math.isfinite(rate):
-        return False
-    inv = 1.0 / rate
-    ox = gx - (px - inv * vy)
-    oy = gy - (py + inv * vx)
-    radius = s * abs(inv) * (1.0 - 1e-9)
-    return ox * ox + oy * oy < radius * radius
+    return yg, edge, 0.0 if turns else _kernel._wrap(ahead - edge), stored, edge_new, True
 
 
 def _clear_of_all(
@@ -916,12 +861,12 @@ def track_step(
         chi_g = math.atan2(ty, tx)
         velx = v * math.cos(chi_g)
         vely = v * math.sin(chi_g)
-        horizon_g = _mn(dist_goal / max(v, 1e-9), horizon_s)
+        horizon_g = _turn._mn(dist_goal / max(v, 1e-9), horizon_s)
         # the goal bearing being flown (plan 0) stays clear down to commit_ratio Rp
         for m in range(n_m):
             dist = math.sqrt(r[e, m, 0] * r[e, m, 0] + r[e, m, 1] * r[e, m, 1])
             keep = commit_ratio * rp[e] if plan_k[e] == 0 else 0.5 * (rp[e] + ride[e, m])
-            floor[e, m] = _mn(keep, dist) * (1.0 - 1e-9) - 1e-6
+            floor[e, m] = _turn._mn(keep, dist) * (1.0 - 1e-9) - 1e-6
         clear, ok = _clear_of_all(
             e, r, ivel, acc, mask, man, omega, amp, phase, floor, velx, vely, horizon_g,
             trust_s, turn_horizon, work, sq, taus,
@@ -930,11 +875,11 @@ def track_step(
             return False
         for m in range(n_m):  # every other check keeps halfway to the riding radius
             dist = math.sqrt(r[e, m, 0] * r[e, m, 0] + r[e, m, 1] * r[e, m, 1])
-            floor[e, m] = _mn(0.5 * (rp[e] + ride[e, m]), dist) * (1.0 - 1e-9) - 1e-6
+            floor[e, m] = _turn._mn(0.5 * (rp[e] + ride[e, m]), dist) * (1.0 - 1e-9) - 1e-6
         clear_e[e] = clear
         set_edge[e] = False
         new_edge[e] = 0.0
-        if clear and active[e] and abs(_wrap(chi_g - psi)) > c * dt:
+        if clear and active[e] and abs(_kernel._wrap(chi_g - psi)) > c * dt:
             return False  # the turn onto the goal bearing: checked in numpy
         aim = chi_g
         shift = 0.0
@@ -958,19 +903,19 @@ def track_step(
             new_edge[e] = edge_new
         tgt[e] = aim
         # the tracker (dead-beat, with feed-forward), as NearOptimal.command
-        u0 = _kernel._saturate(_wrap(aim - psi) / dt, c)
+        u0 = _kernel._saturate(_kernel._wrap(aim - psi) / dt, c)
         half = 0.5 * u0 * dt
-        step = v * dt * _sinc(half / np.pi)
+        step = v * dt * _kernel._sinc(half / np.pi)
         p2x = px + step * math.cos(psi + half)
         p2y = py + step * math.sin(psi + half)
         if best[e] == 0:
             target2 = math.atan2(goal[e, 1] - p2y, goal[e, 0] - p2x)
-            if dist_goal < 5.0 * v * dt and abs(_wrap(chi_g - psi)) < 0.05:
+            if dist_goal < 5.0 * v * dt and abs(_kernel._wrap(chi_g - psi)) < 0.05:
                 target2 = psi
             if (
                 active[e]
                 and dist_goal <= 2.0 * v / max(c, 1e-12)
-                and _goal_inside(px, py, psi, v, c, goal[e, 0], goal[e, 1], chi_g)
+                and _kernel._goal_inside(px, py, psi, v, c, goal[e, 0], goal[e, 1], chi_g)
             ):
                 ahead, ok = _clear_of_all(
                     e, r, ivel, acc, mask, man, omega, amp, phase, floor, v * math.cos(psi),
@@ -982,34 +927,16 @@ def track_step(
                     target2 = psi
         else:
             target2 = aim + shift
-        uu = _wrap(target2 - psi) / dt
+        uu = _kernel._wrap(target2 - psi) / dt
         if abs(uu) < deadband * c:
             uu = 0.0
         u[e] = _kernel._saturate(uu, c)
-    # every encounter clear or tracked: the law's bookkeeping (NearOptimal.command, its
-    # end, with _hold_sign and _count_reversals on a step without a change of plan)
+    # every encounter clear or tracked: the law's bookkeeping
     for e in range(n_e):
-        uu = u[e]
-        sign = 1 if uu > 0.0 else (-1 if uu < 0.0 else 0)
-        if sign == -last_turn[e] and abs(uu) < reverse_deadband * cmax[e]:
-            u[e] = 0.0
-        elif active[e] and sign != 0:
-            last_turn[e] = sign
-        if active[e]:
-            reversals[e] = reversals[e] * decay
-            if abs(u[e]) >= _kernel.REVERSAL_TURN * cmax[e] and sign != 0:
-                last_sign[e] = sign
-            plan_k[e] = best[e]
-            plan_age[e] += dt
-            side[e] = out_side[e]
-        if active[e] and best[e] != 0:
-            psi = heading[e]
-            if abs(_wrap(tgt[e] - psi)) <= cmax[e] * dt:
-                target[e] = _wrap(psi + u[e] * dt)
-            else:
-                target[e] = tgt[e]
-        else:
-            target[e] = np.nan
+        _kernel._bookkeep(
+            e, best[e], tgt[e], out_side[e], u, cmax, active, heading, dt, reverse_deadband,
+            decay, last_turn, last_sign, reversals, plan_k, plan_age, side, target,
+        )  # fmt: skip
         conflict[e] = best[e] != 0 and active[e]
         if clear_e[e]:
             edges[e, :, :] = np.nan

@@ -21,11 +21,12 @@ from __future__ import annotations
 
 import importlib.util
 import math
-import warnings
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from uavoid import _numba
 
 __all__ = ["AVAILABLE", "compiled", "fit_rows", "least_weave_one", "samples", "weave_one"]
 
@@ -49,19 +50,11 @@ def compiled() -> tuple[Any, Any, Any] | None:
     """
     global _compiled, AVAILABLE
     if _compiled is None and AVAILABLE:
-        try:
-            import numba
-        except ImportError as err:  # pragma: no cover - numba present but broken
+        jit = _numba.jit("the weave")
+        if jit is None:
             AVAILABLE = False
-            warnings.warn(
-                f"numba cannot be imported ({err}); the weave runs its numpy code",
-                stacklevel=2,
-            )
             return None
-        space = globals()
-        jit = numba.njit(cache=True, error_model="numpy")
-        for name in _HELPERS:  # called by their global names
-            space[name] = jit(space[name])
+        _numba.jit_globals(globals(), _HELPERS, jit)
         state, least = jit(weave_rows), jit(least_weave_rows)
         # compiled (or loaded from the cache) now, not in the first call that is timed
         row, one = np.ones((1, 2)), np.ones(1)
