@@ -42,7 +42,7 @@ __all__ = ["AVAILABLE", "MIN_SPEED", "REVERSAL_TURN", "clear_step", "compiled_cl
 # or loaded from numba's cache on disk) only when a law first asks for the step
 AVAILABLE = importlib.util.find_spec("numba") is not None
 _HELPERS = (
-    "_wrap", "_saturate", "_sinc", "_least_straight", "_cone_edge", "_straight_clear",
+    "_wrap", "_saturate", "_sinc", "_hmd", "_cone_edge", "_straight_clear",
     "_goal_inside", "_goal_target", "_fill_floor", "_bookkeep",
 )  # fmt: skip
 _compiled: Callable[..., bool] | None = None
@@ -105,16 +105,16 @@ def _sinc(x: float) -> float:
     return math.sin(y) / y
 
 
-def _least_straight(
-    rx: float, ry: float, wx: float, wy: float, horizon: float
-) -> float:  # cone.hmd_straight, one pair
+def _hmd(rx: float, ry: float, wx: float, wy: float, horizon: float) -> tuple[float, float]:
+    # cone.hmd_straight, one pair: distance and time
     ww = wx * wx + wy * wy
     rw = rx * wx + ry * wy
     t = -rw / ww if ww > 0.0 else 0.0
-    t = min(max(t, 0.0), horizon)
+    if t == t:  # np.clip: NaN stays NaN
+        t = min(max(t, 0.0), horizon)
     dx = rx + wx * t
     dy = ry + wy * t
-    return math.sqrt(dx * dx + dy * dy)
+    return math.sqrt(dx * dx + dy * dy), t
 
 
 def _cone_edge(
@@ -162,7 +162,7 @@ def _straight_clear(
             continue
         rx = ipos[e, m, 0] - px
         ry = ipos[e, m, 1] - py
-        d = _least_straight(rx, ry, ivel[e, m, 0] - velx, ivel[e, m, 1] - vely, horizon)
+        d, _ = _hmd(rx, ry, ivel[e, m, 0] - velx, ivel[e, m, 1] - vely, horizon)
         if not d >= floor[m]:
             return False
     return True

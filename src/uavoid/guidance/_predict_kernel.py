@@ -64,7 +64,7 @@ _TINY_RATE = 1e-150  # turn_distance._TINY_RATE
 _TOLERANCE = 1e-3  # turn_distance.TOLERANCE, the law's (default) accuracy
 _SAMPLE_S = 1.0  # weave.least_distance_weave's default sample_s, the law's
 _HELPERS = (
-    "_hmd", "_turn_state", "_least_turn", "_least_weave", "_least_pair", "_gap", "_refine_one",
+    "_turn_state", "_least_turn", "_least_weave", "_least_pair", "_gap", "_refine_one",
     "_committed", "_track_one", "_clear_of_all",
 )  # fmt: skip
 _compiled: tuple[Callable[..., Any], ...] | None = None
@@ -136,18 +136,6 @@ def _warm_step(step: Callable[..., bool]) -> None:
     step(*own, *intruders, *state, f((e, m)), *plan, *signs, prm, 1, *out)
 
 
-def _hmd(rx: float, ry: float, wx: float, wy: float, horizon: float) -> tuple[float, float]:
-    # cone.hmd_straight, one pair: distance and time
-    ww = wx * wx + wy * wy
-    rw = rx * wx + ry * wy
-    t = -rw / ww if ww > 0.0 else 0.0
-    if t == t:  # np.clip: NaN stays NaN
-        t = min(max(t, 0.0), horizon)
-    dx = rx + wx * t
-    dy = ry + wy * t
-    return math.sqrt(dx * dx + dy * dy), t
-
-
 def _turn_state(
     rx: float, ry: float, vx: float, vy: float, a: float, t: float
 ) -> tuple[float, float, float, float]:
@@ -209,7 +197,7 @@ def _least_turn(
         return 0.0, 0.0, False
     if straight and horizon > trust:
         px, py, qx, qy = _turn_state(rx, ry, vx, vy, a, trust)  # then straight on
-        d2, t2 = _hmd(px - ox * trust, py - oy * trust, qx - ox, qy - oy, horizon - trust)
+        d2, t2 = _kernel._hmd(px - ox * trust, py - oy * trust, qx - ox, qy - oy, horizon - trust)
         if d2 < d:
             d = d2
             t = trust + t2
@@ -238,7 +226,7 @@ def _least_weave(
     )  # fmt: skip
     if horizon > trust:
         qx, qy, wx, wy = _weave.weave_one(rx, ry, vx, vy, amp, omega, phase, trust)
-        d2, t2 = _hmd(qx - ox * trust, qy - oy * trust, wx - ox, wy - oy, horizon - trust)
+        d2, t2 = _kernel._hmd(qx - ox * trust, qy - oy * trust, wx - ox, wy - oy, horizon - trust)
         if d2 < d:
             d = d2
             t = trust + t2
@@ -323,7 +311,7 @@ def _least_pair(
             return d, t, True
         trust = trust_man if fast else turn_horizon
         return _least_turn(rx, ry, vx, vy, a, ox, oy, h, trust, fast, work)
-    d, t = _hmd(rx, ry, vx - ox, vy - oy, h)
+    d, t = _kernel._hmd(rx, ry, vx - ox, vy - oy, h)
     return d, t, True
 
 
@@ -729,7 +717,7 @@ def _track_one(
     yg = yg and abs(_kernel._wrap(edge - heading)) <= 2.0 * cmax * dt
     velx = speed * math.cos(edge)
     vely = speed * math.sin(edge)
-    _, t_star = _hmd(rx, ry, vx - velx, vy - vely, np.inf)
+    _, t_star = _kernel._hmd(rx, ry, vx - velx, vy - vely, np.inf)
     if turns:
         t_star = _turn._mx(t_star, _turn._mn(min_horizon_s, to_goal_s))
     h = _turn._mn(t_star, horizon_s)

@@ -169,8 +169,8 @@ def least_weave_one(
 
     ``sq`` and ``taus`` are work arrays of at least ``samples(h, sample_s) + 1``.
     """
-    n_samples = max(np.ceil(h / sample_s), 16.0)
-    count = int(n_samples)
+    count = samples(h, sample_s)
+    n_samples = float(count)
     speed, psi0, gain = _parts(vx, vy, amp, omega)
     sx = 0.0
     sy = 0.0
