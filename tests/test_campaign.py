@@ -217,3 +217,28 @@ def test_goal_and_near_optimal(suite: list[Any]) -> None:
     assert s["near-optimal"]["time_over_straight_s"]["median"] > 1.0
     assert s["goal"]["time_over_straight_s"]["worst"] == pytest.approx(0.0, abs=1e-6)
     assert r.batch_decision_time_us["near-optimal"] > 0
+
+
+def test_a_replayed_suite_flies_the_same_intruders(suite: list[Any]) -> None:
+    from uavoid.motion import Track
+    from uavoid.suite import replayed
+
+    s = suite[0]
+    again = replayed(s, 2.0)
+    t = np.array([0.0, 31.0, 77.7])[:, None]
+    for a, b in zip(s.intruders, again.intruders, strict=True):
+        assert isinstance(b.motion, Track) and b.name == a.name
+        np.testing.assert_allclose(b.motion.position(t), a.motion.position(t), atol=0.05)
+    assert (again.dt, again.goal.tolist(), again.max_time) == (s.dt, s.goal.tolist(), s.max_time)
+    noisy = replayed(s, 2.0, noise_m=5.0, rng=np.random.default_rng(0))
+    gap = noisy.intruders[0].motion.positions - again.intruders[0].motion.positions
+    assert 3.0 < float(np.std(gap)) < 7.0
+    for kwargs, name in (
+        ({"every_s": 0.0}, "every_s"),
+        ({"every_s": math.nan}, "every_s"),
+        ({"noise_m": -1.0}, "noise_m"),
+        ({"noise_m": 1.0}, "rng"),
+    ):
+        with pytest.raises(InputError) as err:
+            replayed(s, **kwargs)
+        assert err.value.field == name

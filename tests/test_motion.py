@@ -289,6 +289,12 @@ def test_track_reproduces_circle() -> None:
     end = m.position(300.0) + 10.0 * m.velocity(300.0)
     np.testing.assert_allclose(m.position(310.0), end, atol=1e-9)
     np.testing.assert_allclose(m.lateral_acceleration(310.0), 0.0)
+    # the same track, sampled from the model
+    sampled = Track.sampled(circle, tk)
+    np.testing.assert_array_equal(sampled.positions, m.positions)
+    np.testing.assert_array_equal(sampled.position(t), m.position(t))
+    with pytest.raises(InputError, match="times"):
+        Track.sampled(circle, [0.0, 0.0])
 
 
 # --- composite ----------------------------------------------------------------------------

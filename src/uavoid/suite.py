@@ -17,19 +17,19 @@ The same seed always gives the same suite (a test says so): the generator is a
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from uavoid.angles import heading_to_course
 from uavoid.errors import InputError
-from uavoid.motion import CosineTurn, Static, Straight, Turn
+from uavoid.motion import CosineTurn, Static, Straight, Track, Turn
 from uavoid.motion.base import MotionModel
 from uavoid.scenario import Intruder, Scenario
 from uavoid.units import DEG, FT
 
-__all__ = ["SUITES", "SuiteParams", "make_suite", "random_suite"]
+__all__ = ["SUITES", "SuiteParams", "make_suite", "random_suite", "replayed"]
 
 KINDS = ("static", "straight", "turn", "cosine-turn")
 
@@ -213,3 +213,59 @@ def make_suite(name: str, n: int, *, seed: int) -> list[Scenario]:
     if name not in SUITES:
         raise InputError(f"unknown suite (known: {', '.join(SUITES)})", field="suite", value=name)
     return SUITES[name](n, seed=seed)
+
+
+def replayed(
+    scenario: Scenario,
+    every_s: float = 2.0,
+    *,
+    noise_m: float = 0.0,
+    rng: np.random.Generator | None = None,
+) -> Scenario:
+    """``scenario`` with each intruder replaced by a recorded track of its own flight.
+
+    Each intruder's positions are sampled every ``every_s`` seconds from 10 s
+    before the start to 10 s after ``max_time`` and replayed as a
+    :class:`~uavoid.motion.Track` (a cubic spline), as a surveillance record of
+    the same flight would reach a guidance law; ``noise_m`` adds Gaussian noise
+    of that standard deviation to each coordinate of each sample. Comparing a
+    law on both measures what the interpolation (and the noise) costs it
+    (``benchmarks/track_replay.py``).
+
+    Parameters
+    ----------
+    scenario : Scenario
+    every_s : float
+        Time between samples, s (positive).
+    noise_m : float
+        Standard deviation of the position noise, m (>= 0).
+    rng : numpy.random.Generator, optional
+        Where the noise comes from (needed when ``noise_m > 0``).
+
+    Raises
+    ------
+    InputError
+        Naming ``every_s``, ``noise_m`` or ``rng``.
+
+    Examples
+    --------
+    >>> s = replayed(random_suite(1, seed=1)[0])
+    >>> type(s.intruders[0].motion).__name__
+    'Track'
+    """
+    if not (np.isfinite(every_s) and every_s > 0.0):
+        raise InputError("must be positive", field="every_s", value=every_s)
+    if not (np.isfinite(noise_m) and noise_m >= 0.0):
+        raise InputError("must be finite and >= 0", field="noise_m", value=noise_m)
+    if noise_m > 0.0 and rng is None:
+        raise InputError("a generator is needed for noise", field="rng")
+    times = np.arange(-10.0, scenario.max_time + 10.0 + 0.5 * every_s, every_s)
+    intruders = []
+    for intruder in scenario.intruders:
+        track = Track.sampled(intruder.motion, times)
+        if noise_m > 0.0:
+            assert rng is not None
+            noisy = track.positions + rng.normal(0.0, noise_m, track.positions.shape)
+            track = Track(times, noisy)
+        intruders.append(replace(intruder, motion=track))
+    return replace(scenario, intruders=tuple(intruders))

@@ -126,6 +126,36 @@ class Track:
         cross = v[..., 0] * a[..., 1] - v[..., 1] * a[..., 0]
         return np.where(speed > 0.0, cross / np.where(speed > 0.0, speed, 1.0), 0.0)
 
+    @classmethod
+    def sampled(cls, model: Any, times: ArrayLike) -> Track:
+        """The track a record of ``model`` at ``times`` gives: its positions, interpolated.
+
+        For replaying modelled intruders the way recorded ones are flown (as a
+        surveillance track of them would be), and for measuring what the
+        interpolation costs a guidance law.
+
+        Parameters
+        ----------
+        model : motion model
+            Anything with ``position(t)`` and ``n`` (:mod:`uavoid.motion`).
+        times : array_like, shape (m,)
+            Sample times, s, finite and strictly increasing, m >= 2.
+
+        Raises
+        ------
+        InputError
+            Naming ``times``, or ``positions`` where the model gives non-finite ones.
+
+        Examples
+        --------
+        >>> from uavoid.motion import Straight
+        >>> m = Track.sampled(Straight([0.0, 0.0], 0.0, 10.0), [0.0, 2.0, 4.0])
+        >>> m.position(3.0).round(9) + 0.0, m.lateral_acceleration(3.0).round(9) + 0.0
+        (array([[30.,  0.]]), array([0.]))
+        """
+        tk = strictly_increasing_times(times, "times", minimum=2)
+        return cls(tk, np.asarray(model.position(tk[:, None]), dtype=float))
+
     @property
     def merge_key(self) -> bytes:
         """Tracks with equal keys merge (``concatenate``) without changing a value.
