@@ -16,6 +16,7 @@ from uavoid.guidance.cone import cone_edges, hmd_straight
 from uavoid.guidance.near_optimal import NearOptimal, NearOptimalParams
 from uavoid.io.scenario_file import builtin_ids, load_scenario
 from uavoid.sim import simulate
+from uavoid.suite import replayed
 from uavoid.units import FT
 
 
@@ -63,6 +64,8 @@ def test_params_are_validated() -> None:
         NearOptimalParams(reversal_growth=0.5)
     with pytest.raises(InputError, match="overturn_deg"):
         NearOptimalParams(overturn_deg=90.0)
+    with pytest.raises(InputError, match="manoeuvre_tol"):
+        NearOptimalParams(manoeuvre_tol=-1e-3)
 
 
 def test_many_reversals_keep_the_command_finite() -> None:
@@ -334,3 +337,30 @@ def test_goal_inside_the_turn_circle_is_reached(left: bool) -> None:
     turned = np.sum(run.u[:-1]) * sc.dt
     assert 0.0 < (1.0 if left else -1.0) * turned < 2.0 * np.pi
     assert run.turn_rate_sign_changes <= 1
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("name", "most"),
+    [("random-s1-0148", 5), ("random-s1-0103", 4), ("random-s1-0024", 1), ("random-s1-0003", 1)],
+)
+def test_an_encounter_replayed_from_tracks_is_flown_as_modelled(name: str, most: int) -> None:
+    # every intruder replayed from its own positions every 2 s (a Track: a cubic spline).
+    # A steady turn's spline ripples by 1e-6 to 1e-4 m/s^2, and with the exact test of a
+    # change each such intruder counted as manoeuvring, and was fitted "weaves" of
+    # 2,000 s periods that changed from step to step: random-s1-0148 (a weaving, a
+    # turning and a static intruder) lost separation at 0.980 Rp, against 1.001 Rp as
+    # modelled, and u changed sign 14 times; 0024 (two turning intruders) 87 times,
+    # 0003 29 times, against 1 as modelled; 0103 (one fast turning intruder, trusted to
+    # keep its turn for only manoeuvre_turn_s once manoeuvring) lost separation at
+    # 0.980 Rp. manoeuvre_tol takes the smaller ripples for what they are, and an
+    # intruder whose last 4.5 s of accelerations are constant to within weave_tol holds
+    # its turn again (nor is a weave fitted to such a window)
+    s = load_scenario(name)
+    modelled = simulate(s, "near-optimal", record=False)
+    res = simulate(replayed(s), "near-optimal", record=False)
+    assert res.arrived[0]
+    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
+    assert res.turn_rate_sign_changes[0] <= most
+    assert modelled.turn_rate_sign_changes[0] <= most
+    assert res.arrival_time_s[0] == pytest.approx(modelled.arrival_time_s[0], abs=1.0)

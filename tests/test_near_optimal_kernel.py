@@ -90,6 +90,21 @@ def test_turning_and_weaving_random_encounters_fly_the_same_commands() -> None:
     _assert_same(fast, slow)
 
 
+@pytest.mark.slow
+def test_encounters_replayed_from_tracks_fly_the_same_commands() -> None:
+    # recorded tracks ripple: intruders that are taken as manoeuvring, then as holding
+    # their turn again (the reference acceleration moved), in the compiled state update
+    # as in numpy's; a fast turning intruder (0103) and a weaving one beside a turning
+    # one (0148), their first 80 s
+    from uavoid.suite import replayed
+
+    suite = random_suite(200, seed=1)
+    batch = [replayed(suite[i]) for i in (103, 148)]
+    fast = simulate(batch, NearOptimal(compiled=True), max_time=80.0)
+    slow = simulate(batch, NearOptimal(compiled=False), max_time=80.0)
+    _assert_same(fast, slow)
+
+
 _coord = st.floats(-20_000.0, 20_000.0, allow_nan=False)
 _vel = st.floats(-150.0, 150.0, allow_nan=False)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from uavoid.errors import InputError
@@ -34,7 +34,11 @@ def _history(model: CosineTurn, t_now: float) -> np.ndarray:
 )
 def test_fit_recovers_the_weave(amp: float, period: float, phase: float, t_now: float) -> None:
     model = CosineTurn([0.0, 0.0], 0.3, 100.0, amp, period, phase)
-    omega, a, ph, ok = fit_weave(_history(model, t_now), DT, LAG)
+    history = _history(model, t_now)
+    # (where the window is not constant to within the tolerance: near the top of a long
+    # weave it is, and a constant turn fits it as well; see the test below)
+    assume(np.ptp(history) > 1e-3 * np.abs(history).max() + 1e-6)
+    omega, a, ph, ok = fit_weave(history, DT, LAG)
     assert ok.all()
     assert omega[0] == pytest.approx(2 * np.pi / period, rel=1e-6)
     # the fitted weave gives the acceleration now and a quarter period on
@@ -60,6 +64,25 @@ def test_fit_rejects_what_is_no_weave() -> None:
     partial = 0.5 * np.cos(0.05 * tau)
     partial[0] = np.nan  # not yet sensed long enough
     assert not fit_weave(partial, DT, LAG)[3]
+
+
+def test_fit_rejects_a_turn_held_to_within_the_tolerance() -> None:
+    # a steady turn replayed from a recorded track (a cubic spline through samples 2 s
+    # apart) ripples by a few 1e-4 m/s^2 with the samples' period. The recurrence then
+    # found "weaves" of 1,000 to 2,000 s periods, a different one at every step, that fit
+    # the 4.5 s window as well as the turn does; a constant fits such a window, so no
+    # weave is fitted
+    tau = np.arange(-3 * LAG, 1) * DT
+    phases = np.linspace(0.0, 2.0 * np.pi, 12, endpoint=False)[:, None]
+    rippled = 1.56 + 2.7e-4 * np.cos(2.0 * np.pi * tau / 2.0 + phases)
+    assert not fit_weave(rippled, DT, LAG)[3].any()
+    # nor the top of a weave so long that its window is as flat (600 s period), while
+    # the same weave away from its top is fitted
+    top = 0.05 * np.cos(2.0 * np.pi * (tau + 2.25) / 600.0)  # (the top mid-window)
+    assert not fit_weave(top, DT, LAG)[3]
+    side = 0.05 * np.cos(2.0 * np.pi * (tau + 150.0) / 600.0)
+    omega, _, _, ok = fit_weave(side, DT, LAG)
+    assert ok and omega == pytest.approx(2.0 * np.pi / 600.0, rel=1e-6)
 
 
 def test_state_and_least_distance_follow_the_cosine_model() -> None:
@@ -176,6 +199,7 @@ def test_the_compiled_fit_gives_the_numpy_bits() -> None:
     history[1, 0] = 1.5  # a constant turn: no weave
     history[1, 1, :3] = np.nan  # not yet sensed
     history[1, 2] = 0.0
+    history[1, 3] = 1.56 + 2.7e-4 * np.cos(2.0 * np.pi * tau / 2.0)  # a rippled turn: none
     manoeuvring = rng.random((e, m)) < 0.8
     out = [np.full((e, m), 9.0) for _ in range(3)]
     fit = kernel.compiled()

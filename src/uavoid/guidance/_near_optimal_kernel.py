@@ -43,7 +43,7 @@ __all__ = ["AVAILABLE", "MIN_SPEED", "REVERSAL_TURN", "clear_step", "compiled_cl
 AVAILABLE = importlib.util.find_spec("numba") is not None
 _HELPERS = (
     "_wrap", "_saturate", "_sinc", "_hmd", "_cone_edge", "_straight_clear",
-    "_goal_inside", "_goal_target", "_fill_floor", "_bookkeep",
+    "_goal_inside", "_goal_target", "_fill_floor", "_bookkeep", "_held",
 )  # fmt: skip
 _compiled: Callable[..., bool] | None = None
 
@@ -276,6 +276,24 @@ def _bookkeep(
         target[e] = math.nan
 
 
+def _held(history: Any, e: int, m: int, tol: float) -> bool:
+    """Whether ``history[e, m]`` is all sensed and constant to within ``tol`` of its largest.
+
+    (``NearOptimal._update_state``: within ``tol max |a| + 1e-6``, m/s^2.)
+    """
+    hi = -math.inf
+    lo = math.inf
+    top = 0.0
+    for j in range(history.shape[2]):
+        x = history[e, m, j]
+        if not math.isfinite(x):
+            return False
+        hi = max(hi, x)
+        lo = min(lo, x)
+        top = max(top, abs(x))
+    return hi - lo <= tol * top + 1e-6
+
+
 def clear_step(
     position: Any,
     heading: Any,
@@ -290,6 +308,8 @@ def clear_step(
     active: Any,
     dt: float,
     fresh: bool,
+    manoeuvre_tol: float,
+    weave_tol: float,
     acc: Any,
     acc_seen: Any,
     manoeuvring: Any,
@@ -329,14 +349,18 @@ def clear_step(
             vy = ivel[e, m, 1]
             moving = vx * vx + vy * vy >= MIN_SPEED * MIN_SPEED
             a = iacc[e, m] if (moving and mask[e, m]) else 0.0
-            if not fresh and abs(a - acc_seen[e, m]) > 1e-9 and active[e]:
+            if fresh:
+                acc_seen[e, m] = a
+            elif abs(a - acc_seen[e, m]) > manoeuvre_tol and active[e]:
                 manoeuvring[e, m] = True
             acc[e, m] = a
-            acc_seen[e, m] = a
             if n_h > 0:
                 for j in range(n_h - 1):
                     history[e, m, j] = history[e, m, j + 1]
                 history[e, m, n_h - 1] = a
+                if manoeuvring[e, m] and active[e] and _held(history, e, m, weave_tol):
+                    manoeuvring[e, m] = False
+                    acc_seen[e, m] = a
             if mask[e, m] and (a != 0.0 or manoeuvring[e, m]):
                 ok = False
         if not ok:
@@ -441,4 +465,4 @@ def _warm_up(step: Callable[..., bool]) -> None:
         intruders = (f((e, m, 2)), f((e, m, 2)), f((e, m)), b((e, m), bool), b(e, bool))
         for a in (*ownship, *intruders):
             a.flags.writeable = writeable
-        step(*ownship, *intruders, 0.1, True, *state, *params, *work, *plan, *signs)
+        step(*ownship, *intruders, 0.1, True, 2e-5, 1e-3, *state, *params, *work, *plan, *signs)

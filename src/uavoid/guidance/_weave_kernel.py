@@ -343,7 +343,11 @@ def fit_rows(
             beta = (b_s * s_cc - b_c * s_cs) / safe
             worst = 0.0
             top = 0.0
+            hi = hh[0]
+            lo = hh[0]
             for j in range(n):
+                hi = max(hi, hh[j])
+                lo = min(lo, hh[j])
                 gap = abs(alpha * cw[j] + beta * sw[j] - hh[j])
                 if gap != gap or worst != worst:
                     worst = np.nan
@@ -352,7 +356,8 @@ def fit_rows(
                 size = abs(hh[j])
                 if size > top:
                     top = size
-            ok = ok and worst <= tol * top + 1e-6
+            bound = tol * top + 1e-6
+            ok = ok and worst <= bound and hi - lo > bound
             if ok:
                 omega[e, m] = om
                 amp[e, m] = math.hypot(alpha, beta)

@@ -229,10 +229,22 @@ class NearOptimalParams:
     horizon_s : float
         Longest look-ahead of any candidate, s (600).
     manoeuvre_buffer_ratio : float
-        An intruder whose sensed lateral acceleration has changed between steps (one
-        that manoeuvres, like a cosine-turn intruder) is ridden this fraction of Rp
-        further out (1 %, 18 m for Rp = 6000 ft), because its constant-turn
-        prediction drifts from what it will do.
+        An intruder whose sensed lateral acceleration has changed (by more than
+        ``manoeuvre_tol``: one that manoeuvres, like a cosine-turn intruder) is ridden
+        this fraction of Rp further out (1 %, 18 m for Rp = 6000 ft), because its
+        constant-turn prediction drifts from what it will do.
+    manoeuvre_tol : float
+        An intruder is manoeuvring once its sensed lateral acceleration differs from
+        the one first sensed by more than this, m/s^2 (2e-5). Below it a change is
+        taken as the ripple of an estimate, not a manoeuvre: held over
+        ``turn_horizon_s`` (120 s) it moves the intruder 0.14 m, a tenth of the riding
+        buffer. A gentle steady turn replayed from a recorded track
+        (:class:`~uavoid.motion.Track`, a cubic spline through samples 2 s apart)
+        ripples by a few 1e-6 to 1e-5 m/s^2; with the exact test each such intruder
+        was manoeuvring. The default recognises every weaving intruder of the random
+        suites at the step it did before (a larger value recognises some later, near
+        the top of their weave, and changed their flights); a tighter or faster turn
+        replayed the same way ripples more and is still taken as manoeuvring.
     min_horizon_s : float
         Shortest span over which a candidate's straight continuation must stay clear,
         s (30; or up to the goal if that is nearer): an edge whose own intruder is
@@ -307,8 +319,9 @@ class NearOptimalParams:
         the fit off.
     weave_tol : float
         The weave is accepted when every sample fits within this fraction of the
-        largest acceleration sensed (1e-3): a noisy or non-sinusoidal manoeuvre keeps
-        the constant-turn prediction.
+        largest acceleration sensed (1e-3), and the samples are not constant to
+        within that (their spread exceeds it): a noisy or non-sinusoidal manoeuvre,
+        or one that holds its turn, keeps the constant-turn prediction.
     deep_margin : float
         A candidate whose leg to the goal cuts deeper than half of ``leg_ratio`` Rp into
         another intruder is dropped while some feasible one's does not; the committed
@@ -363,6 +376,7 @@ class NearOptimalParams:
     switch_s: float = 2.0
     horizon_s: float = 600.0
     manoeuvre_buffer_ratio: float = 0.01
+    manoeuvre_tol: float = 2e-5
     min_horizon_s: float = 30.0
     turn_horizon_s: float = 120.0
     manoeuvre_turn_s: float = 5.0
@@ -445,7 +459,7 @@ class NearOptimal:
         self._edges: FloatArray | None = None  # last refined turning edges (E, M, 4)
         self._target = np.full(n_encounters, np.nan)  # last manoeuvre target
         self._acc = np.zeros((n_encounters, 0))  # this step's trusted accelerations
-        self._acc_seen = np.zeros((n_encounters, 0))  # the last step's
+        self._acc_seen = np.zeros((n_encounters, 0))  # first sensed: changes are from it
         self._manoeuvring = np.zeros((n_encounters, 0), dtype=bool)  # acceleration changed
         self._man_fast = np.zeros((n_encounters, 0), dtype=bool)  # ... and fast: short trust
         self._plan_k = np.zeros(n_encounters, dtype=np.int64)  # candidate being flown
@@ -694,20 +708,35 @@ class NearOptimal:
         vt = obs.intruder_velocity
         moving = vt[..., 0] ** 2 + vt[..., 1] ** 2 >= _MIN_SPEED**2
         self._acc = np.where(moving & obs.intruder_mask, obs.intruder_acceleration, 0.0)
-        # an intruder whose sensed acceleration has changed is manoeuvring: its
-        # constant-turn prediction will be off, so it is given a wider riding radius
+        # an intruder whose sensed acceleration has changed (beyond manoeuvre_tol, from
+        # the one first sensed) is manoeuvring: its constant-turn prediction will be
+        # off, so it is given a wider riding radius
+        prm = self.params
+        active = obs.active[:, None]
         if self._acc_seen.shape == self._acc.shape:
-            changed = np.abs(self._acc - self._acc_seen) > 1e-9
-            self._manoeuvring = self._manoeuvring | (changed & obs.active[:, None])
+            changed = np.abs(self._acc - self._acc_seen) > prm.manoeuvre_tol
+            self._manoeuvring = self._manoeuvring | (changed & active)
         else:
             self._manoeuvring = np.zeros(self._acc.shape, dtype=bool)
-        self._acc_seen = self._acc
+            self._acc_seen = self._acc.copy()
         length = self._history_length(obs.dt)
         if length:
             shape = self._acc.shape
             if self._history.shape != (*shape, length):
                 self._history = np.full((*shape, length), np.nan)
             self._history = np.concatenate([self._history[..., 1:], self._acc[..., None]], -1)
+            # ... until its last 3 weave_lag_s of accelerations are constant to within
+            # weave_tol (as the weave fit judges a fit): it holds its turn again, which is
+            # the new reference (a steady turn replayed from a track ripples, random-s1-0103)
+            h = self._history
+            sensed = np.isfinite(h).all(axis=-1)
+            hh = np.where(np.isfinite(h), h, 0.0)
+            bound = prm.weave_tol * np.max(np.abs(hh), axis=-1) + 1e-6
+            held = sensed & (np.max(hh, axis=-1) - np.min(hh, axis=-1) <= bound)
+            held &= self._manoeuvring & active
+            if held.any():
+                self._manoeuvring = self._manoeuvring & ~held
+                self._acc_seen = np.where(held, self._acc, self._acc_seen)
 
     def _clear_step(self, obs: Observation) -> Command | None:
         """The state update, and the whole step where every encounter is clear (compiled).
@@ -721,7 +750,7 @@ class NearOptimal:
         if fresh:
             self._acc_seen = np.zeros((e, m))
             self._manoeuvring = np.zeros((e, m), dtype=bool)
-        if self._acc.shape != (e, m) or self._acc is self._acc_seen:
+        if self._acc.shape != (e, m):
             self._acc = np.zeros((e, m))
         length = self._history_length(obs.dt)
         if self._history.shape != (e, m, length):
@@ -740,7 +769,8 @@ class NearOptimal:
             obs.position, obs.heading, obs.speed, obs.max_turn_rate, obs.goal,
             obs.safety_radius, obs.intruder_position, obs.intruder_velocity,
             obs.intruder_acceleration, obs.intruder_mask, obs.active, float(obs.dt), fresh,
-            self._acc, self._acc_seen, self._manoeuvring, self._history,
+            prm.manoeuvre_tol, prm.weave_tol, self._acc, self._acc_seen, self._manoeuvring,
+            self._history,
             prm.buffer_ratio, prm.buffer_m, prm.horizon_s, prm.min_horizon_s, prm.deadband,
             prm.replan_s, w.u, w.tracked, w.side, w.target, w.floor,
             self._plan_k, self._plan_age, self._side, self._target, self._edges,

@@ -52,7 +52,10 @@ def fit_weave(
         2 cos(omega lag dt) a_(k-lag)``, solved for ``omega`` by least squares.
     tol : float
         A fit is accepted when every sample is within ``tol`` of the largest
-        ``|a|`` sensed (plus 1e-6 m/s^2).
+        ``|a|`` sensed (plus 1e-6 m/s^2), and the samples spread over more than
+        that (a constant fits samples that do not, and their frequency is then
+        their noise's: a steady turn replayed from a recorded track gave
+        "weaves" of 2,000 s periods that changed from step to step).
 
     Returns
     -------
@@ -99,7 +102,10 @@ def fit_weave(
     beta = (b_s * s_cc - b_c * s_cs) / safe
     fit = alpha[..., None] * cw + beta[..., None] * sw
     worst = np.max(np.abs(fit - hh), axis=-1)
-    ok &= worst <= tol * np.max(np.abs(hh), axis=-1) + 1e-6
+    bound = tol * np.max(np.abs(hh), axis=-1) + 1e-6
+    # (and not constant to within it: a constant fits such samples as well, and the
+    # frequency of the recurrence is then that of their noise)
+    ok &= (worst <= bound) & (np.max(hh, axis=-1) - np.min(hh, axis=-1) > bound)
     amp = np.where(ok, np.hypot(alpha, beta), 0.0)
     phase = np.where(ok, np.arctan2(-beta, alpha), 0.0)
     return np.where(ok, omega, 0.0), amp, phase, ok
