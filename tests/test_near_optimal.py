@@ -346,7 +346,7 @@ def test_goal_inside_the_turn_circle_is_reached(left: bool) -> None:
 )
 def test_an_encounter_replayed_from_tracks_is_flown_as_modelled(name: str, most: int) -> None:
     # every intruder replayed from its own positions every 2 s (a Track: a cubic spline).
-    # A steady turn's spline ripples by 1e-6 to 1e-4 m/s^2, and with the exact test of a
+    # A steady turn's spline ripples by 4e-6 to 3e-4 m/s^2, and with the exact test of a
     # change each such intruder counted as manoeuvring, and was fitted "weaves" of
     # 2,000 s periods that changed from step to step: random-s1-0148 (a weaving, a
     # turning and a static intruder) lost separation at 0.980 Rp, against 1.001 Rp as
