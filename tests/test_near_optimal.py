@@ -342,7 +342,13 @@ def test_goal_inside_the_turn_circle_is_reached(left: bool) -> None:
 @pytest.mark.slow
 @pytest.mark.parametrize(
     ("name", "most"),
-    [("random-s1-0148", 5), ("random-s1-0103", 4), ("random-s1-0024", 1), ("random-s1-0003", 1)],
+    [
+        ("random-s1-0148", 5),
+        ("random-s1-0103", 4),
+        ("random-s1-0024", 1),
+        ("random-s1-0003", 1),
+        ("random-s1-0036", 4),
+    ],
 )
 def test_an_encounter_replayed_from_tracks_is_flown_as_modelled(name: str, most: int) -> None:
     # every intruder replayed from its own positions every 2 s (a Track: a cubic spline).
@@ -355,7 +361,9 @@ def test_an_encounter_replayed_from_tracks_is_flown_as_modelled(name: str, most:
     # keep its turn for only manoeuvre_turn_s once manoeuvring) lost separation at
     # 0.980 Rp. manoeuvre_tol takes the smaller ripples for what they are, and an
     # intruder whose last 4.5 s of accelerations are constant to within weave_tol holds
-    # its turn again (nor is a weave fitted to such a window)
+    # its turn again (nor is a weave fitted to such a window). A weave's samples ripple
+    # too, and its fit swung with them every 2 s: 0036 (one weaving intruder) made 62
+    # sign changes until a fitted weave was kept while it still fits
     s = load_scenario(name)
     modelled = simulate(s, "near-optimal", record=False)
     res = simulate(replayed(s), "near-optimal", record=False)

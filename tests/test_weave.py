@@ -66,6 +66,24 @@ def test_fit_rejects_what_is_no_weave() -> None:
     assert not fit_weave(partial, DT, LAG)[3]
 
 
+def test_a_weave_is_kept_while_it_fits() -> None:
+    # a weave replayed from a track ripples with the samples' period; the recurrence's
+    # frequency then swings from step to step, and the last step's weave, moved on by
+    # a step, is kept while it still fits
+    tau = np.arange(-3 * LAG, 1) * DT
+    w, a, p = 0.032, 0.6, 0.4
+    ripple = 4e-4 * np.cos(2.0 * np.pi * tau / 2.0)
+    history = a * np.cos(w * tau + p) + ripple
+    fresh = fit_weave(history, DT, LAG)
+    assert fresh[3] and abs(fresh[0] - w) > 1e-5  # a fit, but off
+    last = (np.array(w), np.array(a), np.array(p - w * DT))
+    omega, amp, phase, ok = fit_weave(history, DT, LAG, previous=last)
+    assert ok and (omega, amp, phase) == (w, a, (p - w * DT) + w * DT)
+    # one that no longer fits gives way to a new fit
+    off = (np.array(1.3 * w), np.array(a), np.array(p))
+    np.testing.assert_array_equal(fit_weave(history, DT, LAG, previous=off), fresh)
+
+
 def test_fit_rejects_a_turn_held_to_within_the_tolerance() -> None:
     # a steady turn replayed from a recorded track (a cubic spline through samples 2 s
     # apart) ripples by a few 1e-4 m/s^2 with the samples' period. The recurrence then
@@ -194,20 +212,33 @@ def test_the_compiled_fit_gives_the_numpy_bits() -> None:
     tau = (np.arange(n) - (n - 1)) * DT
     amp = rng.uniform(0.05, 3.0, (e, m, 1))
     omega = rng.uniform(0.005, 0.5, (e, m, 1))
-    history = amp * np.cos(omega * tau + rng.uniform(-np.pi, np.pi, (e, m, 1)))
+    phi = rng.uniform(-np.pi, np.pi, (e, m, 1))
+    history = amp * np.cos(omega * tau + phi)
     history[0] += rng.normal(0.0, 0.05, (m, n))  # noisy: rejected
     history[1, 0] = 1.5  # a constant turn: no weave
     history[1, 1, :3] = np.nan  # not yet sensed
     history[1, 2] = 0.0
     history[1, 3] = 1.56 + 2.7e-4 * np.cos(2.0 * np.pi * tau / 2.0)  # a rippled turn: none
     manoeuvring = rng.random((e, m)) < 0.8
-    out = [np.full((e, m), 9.0) for _ in range(3)]
+    # last step's weaves: the true ones a step back (kept), a little off (kept or
+    # not), far off (not kept), and none
+    last = (
+        np.where(rng.random((e, m)) < 0.8, omega[..., 0], 0.0),
+        amp[..., 0] * rng.choice([1.0, 1.0005, 1.2], (e, m)),
+        phi[..., 0] - omega[..., 0] * DT,
+    )
     fit = kernel.compiled()
     assert fit is not None
-    assert fit[2](history, manoeuvring, DT, LAG, 1e-3, *out)
-    ee, mm = np.nonzero(manoeuvring)
-    want = fit_weave(history[ee, mm], DT, LAG, 1e-3)[:3]
-    for got, ref in zip(out, want, strict=True):
-        np.testing.assert_array_equal(got[ee, mm], ref)
-        np.testing.assert_array_equal(got[~manoeuvring], 0.0)
-    assert out[0][manoeuvring].astype(bool).any()  # some were accepted
+    for previous in (None, last):
+        out = [np.full((e, m), 9.0) for _ in range(3)]
+        given = previous if previous is not None else tuple(np.zeros((e, m)) for _ in range(3))
+        assert fit[2](history, manoeuvring, DT, LAG, 1e-3, *given, *out)
+        ee, mm = np.nonzero(manoeuvring)
+        rows = tuple(x[ee, mm] for x in given)
+        want = fit_weave(history[ee, mm], DT, LAG, 1e-3, rows)[:3]
+        for got, ref in zip(out, want, strict=True):
+            np.testing.assert_array_equal(got[ee, mm], ref)
+            np.testing.assert_array_equal(got[~manoeuvring], 0.0)
+        assert out[0][manoeuvring].astype(bool).any()  # some were accepted
+    kept = (out[0] == last[0]) & (out[2] == last[2] + last[0] * DT) & (last[0] > 0.0)
+    assert kept[manoeuvring].any() and not kept[manoeuvring].all()

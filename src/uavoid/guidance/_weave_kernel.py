@@ -63,7 +63,8 @@ def compiled() -> tuple[Any, Any, Any] | None:
         fit = jit(fit_rows)
         history = np.cos(0.05 * np.arange(46.0))[None, None, :]
         out = (np.empty((1, 1)), np.empty((1, 1)), np.empty((1, 1)))
-        fit(history, np.ones((1, 1), dtype=bool), 0.1, 15, 1e-3, *out)
+        last = (np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)))
+        fit(history, np.ones((1, 1), dtype=bool), 0.1, 15, 1e-3, *last, *out)
         _compiled = (state, least, fit)
     return _compiled
 
@@ -272,13 +273,17 @@ def fit_rows(
     dt: float,
     lag: int,
     tol: float,
+    last_omega: FloatArray,
+    last_amp: FloatArray,
+    last_phase: FloatArray,
     omega: FloatArray,
     amp: FloatArray,
     phase: FloatArray,
 ) -> bool:
     """``NearOptimal._fit_weaves``: :func:`~uavoid.guidance.weave.fit_weave` of the
-    manoeuvring intruders' ``history`` (E, M, L), 0 elsewhere, into ``omega``, ``amp``,
-    ``phase`` (E, M). False (nothing written) where a sum is longer than numpy sums
+    manoeuvring intruders' ``history`` (E, M, L), with the last step's weaves
+    ``last_*`` as its ``previous``, into ``omega``, ``amp``, ``phase`` (E, M; 0 where
+    not manoeuvring). False (nothing written) where a sum is longer than numpy sums
     in one block, or ``L < 2 lag + 1``: the caller uses the numpy code.
     """
     n_e, n_m, n = history.shape
@@ -357,9 +362,26 @@ def fit_rows(
                 if size > top:
                     top = size
             bound = tol * top + 1e-6
-            ok = ok and worst <= bound and hi - lo > bound
+            varies = hi - lo > bound
+            ok = ok and worst <= bound and varies
             if ok:
                 omega[e, m] = om
                 amp[e, m] = math.hypot(alpha, beta)
                 phase[e, m] = math.atan2(-beta, alpha)
+            # the last step's weave, moved on by dt, where it still fits
+            w0 = last_omega[e, m]
+            if full and w0 > 0.0 and varies:
+                a0 = last_amp[e, m]
+                p1 = last_phase[e, m] + w0 * dt
+                worst = 0.0
+                for j in range(n):
+                    gap = abs(a0 * math.cos(w0 * ((j - (n - 1)) * dt) + p1) - hh[j])
+                    if gap != gap or worst != worst:
+                        worst = np.nan
+                    elif gap > worst:
+                        worst = gap
+                if worst <= bound:
+                    omega[e, m] = w0
+                    amp[e, m] = a0
+                    phase[e, m] = p1
     return True

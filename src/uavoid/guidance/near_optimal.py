@@ -785,20 +785,29 @@ class NearOptimal:
         return Command(turn_rate=w.u.copy(), conflict=w.tracked.copy(), side=w.side.copy())
 
     def _fit_weaves(self, dt: float) -> None:
-        """Fit the manoeuvring intruders' weaves to the accelerations sensed lately."""
+        """Fit the manoeuvring intruders' weaves to the accelerations sensed lately.
+
+        A weave fitted at the last step is kept (moved on by ``dt``) while it still
+        fits (``fit_weave``'s ``previous``).
+        """
         lag = self._lag(dt)
         shape = self._acc.shape
+        last = self._wave if self._wave.omega.shape == shape else _no_wave(shape)
         self._wave = _no_wave(shape)
         if lag < 1:
             return
         if self._fit is not None and self._manoeuvring.any():  # compiled, the same bits
             history, manoeuvring = _owned(self._history), _owned(self._manoeuvring)
-            if self._fit(history, manoeuvring, dt, lag, self.params.weave_tol, *self._wave):
+            tol = self.params.weave_tol
+            if self._fit(history, manoeuvring, dt, lag, tol, *last, *self._wave):
                 return
         ee, mm = np.nonzero(self._manoeuvring)
         if ee.size == 0:
             return
-        omega, amp, phase, _ = fit_weave(self._history[ee, mm], dt, lag, self.params.weave_tol)
+        previous = (last.omega[ee, mm], last.amp[ee, mm], last.phase[ee, mm])
+        omega, amp, phase, _ = fit_weave(
+            self._history[ee, mm], dt, lag, self.params.weave_tol, previous
+        )
         self._wave.omega[ee, mm] = omega
         self._wave.amp[ee, mm] = amp
         self._wave.phase[ee, mm] = phase

@@ -36,7 +36,11 @@ _PANEL_S = 2.0  # longest quadrature panel of weave_state, s
 
 
 def fit_weave(
-    history: FloatArray, dt: float, lag: int, tol: float = 1e-3
+    history: FloatArray,
+    dt: float,
+    lag: int,
+    tol: float = 1e-3,
+    previous: tuple[FloatArray, FloatArray, FloatArray] | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]:
     """Fit ``a(tau) = amp cos(omega tau + phase)`` to the last accelerations sensed.
 
@@ -56,6 +60,13 @@ def fit_weave(
         that (a constant fits samples that do not, and their frequency is then
         their noise's: a steady turn replayed from a recorded track gave
         "weaves" of 2,000 s periods that changed from step to step).
+    previous : (omega, amp, phase), optional
+        The weaves fitted a step (``dt``) ago, shaped like ``history[..., 0]``. Where
+        one (``omega > 0``) still fits the samples by the same test, moved on by
+        ``dt`` (its phase ``phase + omega dt``), it is kept instead of a new fit: on
+        a track's samples the recurrence's frequency swings with the samples'
+        period, and the weave with it (random-s1-0036 replayed: 0.0285 to
+        0.0301 rad/s every 2 s, and 62 sign changes of u).
 
     Returns
     -------
@@ -105,10 +116,24 @@ def fit_weave(
     bound = tol * np.max(np.abs(hh), axis=-1) + 1e-6
     # (and not constant to within it: a constant fits such samples as well, and the
     # frequency of the recurrence is then that of their noise)
-    ok &= (worst <= bound) & (np.max(hh, axis=-1) - np.min(hh, axis=-1) > bound)
+    varies = np.max(hh, axis=-1) - np.min(hh, axis=-1) > bound
+    ok &= (worst <= bound) & varies
     amp = np.where(ok, np.hypot(alpha, beta), 0.0)
     phase = np.where(ok, np.arctan2(-beta, alpha), 0.0)
-    return np.where(ok, omega, 0.0), amp, phase, ok
+    omega = np.where(ok, omega, 0.0)
+    if previous is not None:
+        w0, a0, p0 = (np.broadcast_to(np.asarray(x, dtype=float), full.shape) for x in previous)
+        p1 = p0 + w0 * dt
+        kept = a0[..., None] * np.cos(w0[..., None] * tau + p1[..., None])
+        still = full & (w0 > 0.0) & varies
+        still &= np.max(np.abs(kept - hh), axis=-1) <= bound
+        omega, amp, phase = (
+            np.where(still, w0, omega),
+            np.where(still, a0, amp),
+            np.where(still, p1, phase),
+        )
+        ok = ok | still
+    return omega, amp, phase, ok
 
 
 def parabola_vertex(
