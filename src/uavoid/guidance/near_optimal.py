@@ -235,7 +235,10 @@ class NearOptimalParams:
         constant-turn prediction drifts from what it will do.
     manoeuvre_tol : float
         An intruder is manoeuvring once its sensed lateral acceleration differs from
-        the one first sensed by more than this, m/s^2 (2e-5). Below it a change is
+        a reference, the one first sensed, by more than this, m/s^2 (2e-5), and until
+        its last ``3 weave_lag_s`` of accelerations are constant to within
+        ``weave_tol`` of the largest (plus 1e-6 m/s^2): it then holds its turn, and
+        that acceleration is the new reference. Below it a change is
         taken as the ripple of an estimate, not a manoeuvre: held over
         ``turn_horizon_s`` (120 s) it moves the intruder 0.14 m, a tenth of the riding
         buffer. A gentle steady turn replayed from a recorded track
