@@ -279,7 +279,7 @@ def _bookkeep(
 def _held(history: Any, e: int, m: int, tol: float) -> bool:
     """Whether ``history[e, m]`` is all sensed and constant to within ``tol`` of its largest.
 
-    (``NearOptimal._update_state``: within ``tol max |a| + 1e-6``, m/s^2.)
+    (:func:`uavoid.guidance.weave.held_turn`: within ``tol max |a| + 1e-6``, m/s^2.)
     """
     hi = -math.inf
     lo = math.inf

@@ -52,7 +52,13 @@ from uavoid.guidance import _predict_kernel, _weave_kernel
 from uavoid.guidance.base import Command, Observation, register_law, saturate
 from uavoid.guidance.cone import cone_edges, hmd_straight
 from uavoid.guidance.tangents import maneuver_paths
-from uavoid.guidance.weave import fit_weave, least_distance_weave, parabola_vertex, weave_state
+from uavoid.guidance.weave import (
+    fit_weave,
+    held_turn,
+    least_distance_weave,
+    parabola_vertex,
+    weave_state,
+)
 from uavoid.motion.base import Turn
 
 __all__ = ["NearOptimal", "NearOptimalParams"]
@@ -731,12 +737,9 @@ class NearOptimal:
             # ... until its last 3 weave_lag_s of accelerations are constant to within
             # weave_tol (as the weave fit judges a fit): it holds its turn again, which is
             # the new reference (a steady turn replayed from a track ripples, random-s1-0103)
-            h = self._history
-            sensed = np.isfinite(h).all(axis=-1)
-            hh = np.where(np.isfinite(h), h, 0.0)
-            bound = prm.weave_tol * np.max(np.abs(hh), axis=-1) + 1e-6
-            held = sensed & (np.max(hh, axis=-1) - np.min(hh, axis=-1) <= bound)
-            held &= self._manoeuvring & active
+            held = self._manoeuvring & active
+            if held.any():
+                held &= held_turn(self._history, prm.weave_tol)
             if held.any():
                 self._manoeuvring = self._manoeuvring & ~held
                 self._acc_seen = np.where(held, self._acc, self._acc_seen)

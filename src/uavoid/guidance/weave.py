@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from uavoid.errors import InputError
 from uavoid.guidance import _weave_kernel as _kernel
 
-__all__ = ["fit_weave", "least_distance_weave", "parabola_vertex", "weave_state"]
+__all__ = ["fit_weave", "held_turn", "least_distance_weave", "parabola_vertex", "weave_state"]
 
 FloatArray = NDArray[np.float64]
 
@@ -116,7 +116,7 @@ def fit_weave(
     bound = tol * np.max(np.abs(hh), axis=-1) + 1e-6
     # (and not constant to within it: a constant fits such samples as well, and the
     # frequency of the recurrence is then that of their noise)
-    varies = np.max(hh, axis=-1) - np.min(hh, axis=-1) > bound
+    varies = ~held_turn(h, tol)
     ok &= (worst <= bound) & varies
     amp = np.where(ok, np.hypot(alpha, beta), 0.0)
     phase = np.where(ok, np.arctan2(-beta, alpha), 0.0)
@@ -134,6 +134,21 @@ def fit_weave(
         )
         ok = ok | still
     return omega, amp, phase, ok
+
+
+def held_turn(history: FloatArray, tol: float = 1e-3) -> NDArray[np.bool_]:
+    """Where the accelerations ``history`` (..., L) hold a turn: all sensed, and constant.
+
+    Constant to within ``tol`` of the largest ``|a|`` (plus 1e-6 m/s^2), the bound
+    of :func:`fit_weave`, which fits no weave to such samples; ``NearOptimal``
+    takes an intruder whose last samples hold its turn as no longer manoeuvring.
+    """
+    h = np.asarray(history, dtype=float)
+    sensed = np.isfinite(h).all(axis=-1)
+    hh = np.where(np.isfinite(h), h, 0.0)
+    bound = tol * np.max(np.abs(hh), axis=-1) + 1e-6
+    held: NDArray[np.bool_] = sensed & (np.max(hh, axis=-1) - np.min(hh, axis=-1) <= bound)
+    return held
 
 
 def parabola_vertex(
