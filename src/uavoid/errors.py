@@ -77,6 +77,12 @@ class InputError(UavoidError, ValueError):
             what = f"{self.value!r}: "
         return f"{where}{what}{self.message}"
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # pickled whole (a worker process's error reaches the caller with its field)
+        value = self.value if self.has_value else None
+        state = (self.message, self.field, self.has_value, value, self.source, self.line)
+        return (_rebuilt, (type(self), *state))
+
     def located(self, source: str | None = None, line: int | None = None) -> InputError:
         """Return a copy of this error of the same class with a source and line filled in."""
         new = type(self).__new__(type(self))
@@ -89,6 +95,28 @@ class InputError(UavoidError, ValueError):
             line=line if line is not None else self.line,
         )
         return new
+
+
+def _rebuilt(
+    cls: type[InputError],
+    message: str,
+    field: str | None,
+    has_value: bool,
+    value: Any,
+    source: str | None,
+    line: int | None,
+) -> InputError:
+    """An :class:`InputError` (of class ``cls``) from what ``__reduce__`` pickled."""
+    err = cls.__new__(cls)
+    InputError.__init__(
+        err,
+        message,
+        field=field,
+        value=value if has_value else InputError._MISSING,
+        source=source,
+        line=line,
+    )
+    return err
 
 
 class UnitError(InputError):
