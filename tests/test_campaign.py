@@ -242,3 +242,62 @@ def test_a_replayed_suite_flies_the_same_intruders(suite: list[Any]) -> None:
         with pytest.raises(InputError) as err:
             replayed(s, **kwargs)
         assert err.value.field == name
+
+
+@pytest.mark.parametrize("jobs", [-1, 1.5, True, "2"])
+def test_bad_jobs(suite: list[Any], jobs: Any) -> None:
+    with pytest.raises(InputError) as err:
+        run_campaign(suite, ["goal"], jobs=jobs)
+    assert err.value.field == "jobs"
+
+
+def test_an_input_error_pickles_whole() -> None:
+    # (what a worker process raises reaches the caller with its field and value)
+    import pickle
+
+    from uavoid.errors import UnitError
+
+    for err in (
+        InputError("must be positive", field="speed", value=-3.0),
+        UnitError("unknown unit", field="speed"),
+        InputError("unknown key", field="foo", source="s.toml", line=4),
+    ):
+        back = pickle.loads(pickle.dumps(err))
+        assert type(back) is type(err) and str(back) == str(err)
+        assert (back.field, back.has_value, back.value, back.source, back.line) == (
+            err.field, err.has_value, err.value, err.source, err.line
+        )  # fmt: skip
+
+
+@pytest.mark.slow
+def test_jobs_give_the_same_table(suite: list[Any]) -> None:
+    one = run_campaign(suite, ["goal", "near-optimal"])
+    two = run_campaign(suite, ["goal", "near-optimal"], jobs=2)
+    assert two.laws == one.laws and len(two) == len(one)
+    for name, _ in COLUMNS:
+        if name == "decision_time_median_us":  # wall time
+            continue
+        a, b = one.column(name), two.column(name)
+        if a.dtype.kind == "f":  # (a smaller batch can round differently in the last bit)
+            np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-9, err_msg=name)
+        else:
+            np.testing.assert_array_equal(b, a, err_msg=name)
+    assert set(two.batch_decision_time_us) == {"goal", "near-optimal"}
+    assert all(t > 0 for t in two.batch_decision_time_us.values())
+
+
+def test_jobs_solve_the_optima_in_parallel(tmp_path: Any) -> None:
+    from uavoid.io.scenario_file import load_scenario
+
+    scenarios = [load_scenario("paper-static-single"), load_scenario("paper-static-single")]
+    kwargs = {"cache_dir": tmp_path / "cache"}
+    events: list[Any] = []
+    two = run_campaign(
+        scenarios, ["goal"], optimal=True, optimal_kwargs=kwargs, jobs=2, progress=events.append
+    )
+    one = run_campaign(scenarios, ["goal"], optimal=True, optimal_kwargs=kwargs)
+    assert two.solvable.all() and list(two.optimal_method) == ["exact-static"] * 2
+    np.testing.assert_array_equal(two.optimal_time_s, one.optimal_time_s)
+    np.testing.assert_array_equal(two.arrival_time_s, one.arrival_time_s)
+    done = [e.done for e in events if e.stage == "optimal" and e.message]
+    assert done == [1, 2]

@@ -67,6 +67,8 @@ def test_scenarios_with_the_exact_optimum(
         (["--suite", "nope"], "unknown suite"),
         (["--scenarios", "paper-head-on", "--seed", "3"], "drop --seed"),
         (["--scenarios", "no-such-scenario"], "no-such-scenario"),
+        (["--jobs", "-1"], "--jobs = -1"),
+        (["--jobs", "two"], "invalid int value"),
     ],
 )
 def test_errors_exit_2(

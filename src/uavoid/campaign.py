@@ -37,9 +37,11 @@ from __future__ import annotations
 import csv
 import importlib.util
 import math
+import multiprocessing
 import os
 import time
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -480,8 +482,122 @@ def _solve(scenario: Scenario, kwargs: Mapping[str, Any]) -> tuple[float, str, s
     return float(res.optimal_time_s), res.method, "", res.from_cache
 
 
+def _solve_timed(scenario: Scenario, kwargs: Mapping[str, Any]) -> tuple[Any, float]:
+    """:func:`_solve` and its wall time (a worker process's unit of work)."""
+    t0 = time.perf_counter()
+    out = _solve(scenario, kwargs)
+    return out, time.perf_counter() - t0
+
+
 def _kinds(scenario: Scenario) -> list[str]:
     return [str(i.motion.name) for i in scenario.intruders]
+
+
+# what a campaign keeps of a law's batch: per encounter, then per step of the batch
+_PER_ENCOUNTER = (
+    "arrival_time_s", "arrived", "min_separation_m", "time_over_straight_s", "path_length_m",
+    "min_separation_ratio", "time_in_violation_s", "turn_rate_sign_changes",
+    "turn_rate_total_variation", "decision_time_median_us",
+)  # fmt: skip
+_PER_STEP = ("step_law_time_ns", "step_active")
+
+
+def _fly(scenarios: Sequence[Scenario], law: str | GuidanceLaw) -> dict[str, NDArray[Any]]:
+    """One batch of the simulator, the arrays a campaign keeps (a worker's unit of work)."""
+    from uavoid.sim import simulate
+
+    batch = simulate(scenarios, law, record=False)
+    return {name: np.asarray(getattr(batch, name)) for name in _PER_ENCOUNTER + _PER_STEP}
+
+
+def _fly_all(
+    items: list[Scenario], law: str | GuidanceLaw, pool: Executor | None, chunks: int
+) -> dict[str, NDArray[Any]]:
+    """:func:`_fly` over the whole suite: one batch, or ``chunks`` interleaved ones in ``pool``.
+
+    Encounter ``e`` goes to chunk ``e % chunks`` (a random suite's encounters are
+    alike, so the chunks take about as long); the per-encounter arrays come back
+    in the suite's order, the per-step ones chunk after chunk.
+    """
+    if pool is None or chunks <= 1:
+        return _fly(items, law)
+    parts = list(pool.map(_fly, [items[j::chunks] for j in range(chunks)], [law] * chunks))
+    out: dict[str, NDArray[Any]] = {}
+    for name in _PER_ENCOUNTER:
+        arr = np.empty(len(items), dtype=parts[0][name].dtype)
+        for j, part in enumerate(parts):
+            arr[j::chunks] = part[name]
+        out[name] = arr
+    for name in _PER_STEP:
+        out[name] = np.concatenate([part[name] for part in parts])
+    return out
+
+
+def _workers(jobs: Any) -> int:
+    """Worker processes for ``jobs`` (0: one per CPU); raises InputError naming ``jobs``."""
+    if isinstance(jobs, bool) or not isinstance(jobs, int | np.integer) or jobs < 0:
+        raise InputError(
+            "must be a whole number of worker processes (0: one per CPU)", field="jobs", value=jobs
+        )
+    return int(jobs) if jobs > 0 else (os.cpu_count() or 1)
+
+
+def _campaign_work(
+    items: list[Scenario],
+    names: list[str],
+    laws: Sequence[str | GuidanceLaw],
+    optimal: bool,
+    kwargs: dict[str, Any],
+    say: Progress,
+    pool: Executor | None,
+    chunks: int,
+) -> tuple[list[dict[str, NDArray[Any]]], dict[str, float], dict[str, float], Any]:
+    """The laws' batches and the optima of :func:`run_campaign` (in ``pool`` if given)."""
+    n_enc = len(items)
+    flown = []
+    elapsed: dict[str, float] = {}
+    batch_time: dict[str, float] = {}
+    for k, (name, law) in enumerate(zip(names, laws, strict=True)):
+        say(CampaignEvent("simulate", k, len(names), name))
+        t0 = time.perf_counter()
+        batch = _fly_all(items, law, pool, chunks)
+        elapsed[name] = time.perf_counter() - t0
+        steps = batch["step_law_time_ns"]
+        batch_time[name] = (
+            float(np.median(steps / batch["step_active"])) / 1e3 if steps.size else math.nan
+        )
+        flown.append(batch)
+        say(CampaignEvent("simulate", k + 1, len(names), name, f"{elapsed[name]:.1f} s"))
+
+    opt_time = np.full(n_enc, math.nan)
+    methods = [""] * n_enc
+    notes = [""] * n_enc
+    if not optimal:
+        return flown, elapsed, batch_time, (opt_time, methods, ["not requested"] * n_enc)
+
+    def finished(done: int, e: int, solved: tuple[float, str, str, bool], took_s: float) -> None:
+        opt_time[e], methods[e], notes[e], cached = solved
+        took = "cached" if cached else f"{took_s:.1f} s"
+        outcome = f"{opt_time[e]:.2f} s" if math.isfinite(opt_time[e]) else "no solution"
+        say(CampaignEvent("optimal", done, n_enc, items[e].name, f"{outcome} ({took})"))
+
+    t0 = time.perf_counter()
+    if pool is None:
+        kwargs.setdefault("progress", False)
+        for e, sc in enumerate(items):
+            say(CampaignEvent("optimal", e, n_enc, sc.name))
+            t1 = time.perf_counter()
+            solved = _solve(sc, kwargs)
+            finished(e + 1, e, solved, time.perf_counter() - t1)
+    else:
+        kwargs["progress"] = False  # (the workers' solves report through say, as they end)
+        say(CampaignEvent("optimal", 0, n_enc, items[0].name))
+        todo = {pool.submit(_solve_timed, sc, kwargs): e for e, sc in enumerate(items)}
+        for done, future in enumerate(as_completed(todo), start=1):
+            solved, took_s = future.result()
+            finished(done, todo[future], solved, took_s)
+    elapsed["optimal"] = time.perf_counter() - t0
+    return flown, elapsed, batch_time, (opt_time, methods, notes)
 
 
 def run_campaign(
@@ -492,6 +608,7 @@ def run_campaign(
     progress: Progress | None = None,
     optimal_kwargs: Mapping[str, Any] | None = None,
     meta: Mapping[str, Any] | None = None,
+    jobs: int = 1,
 ) -> CampaignResult:
     """Fly each law over the whole suite (one batch per law) and, optionally, solve the optima.
 
@@ -512,6 +629,18 @@ def run_campaign(
         ``settings``, ``nodes``, ``method``...).
     meta : mapping, optional
         Kept as :attr:`CampaignResult.meta` (the suite's name, size, seed).
+    jobs : int
+        Worker processes (0: one per CPU). With more than one, each law's suite
+        is flown as that many interleaved batches, one per process, and the
+        optima are solved that many at a time. The table is the same as with
+        one batch, to rounding (a batch's numpy arithmetic can differ in the
+        last bit with its size); the decision times are those of the smaller
+        batches, on cores that share the machine, so take timing figures with
+        ``jobs=1``. The workers are started with ``spawn``: a script that calls
+        this must guard its top level with ``if __name__ == "__main__":``, and
+        law objects and ``optimal_kwargs`` must pickle (a ``progress`` callback
+        in ``optimal_kwargs`` is dropped: the solves report through
+        ``progress``).
 
     Returns
     -------
@@ -521,7 +650,8 @@ def run_campaign(
     ------
     InputError
         For no scenario, no law, an unknown or repeated law, scenarios the
-        simulator rejects (different ``dt``), or ``optimal_kwargs`` that
+        simulator rejects (different ``dt``), ``jobs`` that is not a whole
+        number at least 0, or ``optimal_kwargs`` that
         :func:`~uavoid.optimal.api.solve_optimal` rejects.
     UavoidError
         When ``optimal`` is set, CasADi is missing and an encounter needs the
@@ -536,8 +666,6 @@ def run_campaign(
     >>> len(res), res.summary()["goal"]["arrived"]
     (2, 2)
     """
-    from uavoid.sim import simulate
-
     items = list(scenarios)
     if not items:
         raise InputError("no scenario to run", field="scenarios", value=0)
@@ -552,6 +680,25 @@ def run_campaign(
         _check_optimal(items, kwargs)
     say = progress or (lambda event: None)
     n_enc = len(items)
+    chunks = min(_workers(jobs), n_enc)
+    if chunks > 1:
+        from uavoid.sim.simulator import _common_dt
+
+        _common_dt(items, None)  # (one dt for all: checked here, not in each chunk)
+    pool = (
+        ProcessPoolExecutor(max_workers=chunks, mp_context=multiprocessing.get_context("spawn"))
+        if chunks > 1
+        else None
+    )
+    try:
+        work = _campaign_work(items, names, laws, optimal, kwargs, say, pool, chunks)
+    except BaseException:
+        if pool is not None:
+            pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    if pool is not None:
+        pool.shutdown()
+    flown, elapsed, batch_time, (opt_time, methods, notes) = work
 
     kinds = [_kinds(s) for s in items]
     per_enc = {
@@ -563,45 +710,17 @@ def run_campaign(
         "safety_radius_m": np.array([s.safety_radius for s in items], dtype=float),
     }
 
-    batches = []
-    elapsed: dict[str, float] = {}
-    batch_time: dict[str, float] = {}
-    for k, (name, law) in enumerate(zip(names, laws, strict=True)):
-        say(CampaignEvent("simulate", k, len(names), name))
-        t0 = time.perf_counter()
-        batch = simulate(items, law, record=False)
-        elapsed[name] = time.perf_counter() - t0
-        batch_time[name] = batch.decision_time_encounter_step_median_us
-        batches.append(batch)
-        say(CampaignEvent("simulate", k + 1, len(names), name, f"{elapsed[name]:.1f} s"))
-
-    opt_time = np.full(n_enc, math.nan)
-    methods = [""] * n_enc
-    notes = [""] * n_enc
-    if optimal:
-        kwargs.setdefault("progress", False)
-        t0 = time.perf_counter()
-        for e, sc in enumerate(items):
-            say(CampaignEvent("optimal", e, n_enc, sc.name))
-            t1 = time.perf_counter()
-            opt_time[e], methods[e], notes[e], cached = _solve(sc, kwargs)
-            took = "cached" if cached else f"{time.perf_counter() - t1:.1f} s"
-            outcome = f"{opt_time[e]:.2f} s" if math.isfinite(opt_time[e]) else "no solution"
-            say(CampaignEvent("optimal", e + 1, n_enc, sc.name, f"{outcome} ({took})"))
-        elapsed["optimal"] = time.perf_counter() - t0
-    else:
-        notes = ["not requested"] * n_enc
     solvable = np.isfinite(opt_time)
 
-    def stack(values: Callable[[Any], NDArray[Any]]) -> NDArray[Any]:
-        return np.concatenate([values(b) for b in batches])
+    def stack(name: str) -> NDArray[Any]:
+        return np.concatenate([b[name] for b in flown])
 
     def tile(values: NDArray[Any]) -> NDArray[Any]:
         return np.tile(values, len(names))
 
-    arrival = stack(lambda b: b.arrival_time_s)
-    arrived = stack(lambda b: b.arrived)
-    min_sep = stack(lambda b: b.min_separation_m)
+    arrival = stack("arrival_time_s")
+    arrived = stack("arrived")
+    min_sep = stack("min_separation_m")
     optimum = tile(opt_time)
     with np.errstate(invalid="ignore", divide="ignore"):
         pct = np.where(arrived & (optimum > 0), 100.0 * (arrival - optimum) / optimum, math.nan)
@@ -618,15 +737,15 @@ def run_campaign(
         safety_radius_m=tile(per_enc["safety_radius_m"]),
         arrived=arrived.astype(bool),
         arrival_time_s=np.where(arrived, arrival, math.nan),
-        time_over_straight_s=stack(lambda b: b.time_over_straight_s),
-        path_length_m=stack(lambda b: b.path_length_m),
+        time_over_straight_s=stack("time_over_straight_s"),
+        path_length_m=stack("path_length_m"),
         min_separation_m=min_sep,
-        min_separation_ratio=stack(lambda b: b.min_separation_ratio),
+        min_separation_ratio=stack("min_separation_ratio"),
         loss_of_separation=min_sep < tile(per_enc["safety_radius_m"]) - LOS_MARGIN_M,
-        time_in_violation_s=stack(lambda b: b.time_in_violation_s),
-        turn_rate_sign_changes=stack(lambda b: b.turn_rate_sign_changes).astype(np.int64),
-        turn_rate_total_variation=stack(lambda b: b.turn_rate_total_variation),
-        decision_time_median_us=stack(lambda b: b.decision_time_median_us),
+        time_in_violation_s=stack("time_in_violation_s"),
+        turn_rate_sign_changes=stack("turn_rate_sign_changes").astype(np.int64),
+        turn_rate_total_variation=stack("turn_rate_total_variation"),
+        decision_time_median_us=stack("decision_time_median_us"),
         solvable=tile(solvable),
         optimal_method=tile(np.array(methods, dtype=str)),
         optimal_time_s=optimum,

@@ -7,7 +7,9 @@ interrupted run resumes), prints a table per law and writes into ``--out``:
 campaign.csv (one row per encounter and law, a units row under the names),
 summary.json, summary.md and figures/ (time over the optimum, or over the
 straight line without it; minimum separation over Rp; sign changes of u).
-Progress goes to stderr (a tqdm bar when tqdm is installed).
+Progress goes to stderr (a tqdm bar when tqdm is installed). ``--jobs N`` flies
+each law's suite as N batches in N worker processes and solves N optima at a
+time (the table is the same; take decision times from a run with one job).
 """
 
 from __future__ import annotations
@@ -57,6 +59,13 @@ def register(subparsers: Any) -> None:
         "--scenarios",
         metavar="ID,...",
         help="built-in ids or scenario files instead of a suite (not with --suite/--n/--seed)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        metavar="N",
+        help="worker processes for the laws' batches and the optima (0: one per CPU; default 1)",
     )
     p.set_defaults(func=run)
 
@@ -131,6 +140,8 @@ def _command(args: argparse.Namespace) -> str:
             words += [f"--{option}", str(value)]
     if args.optimal:
         words.append("--optimal")
+    if args.jobs != 1:
+        words += ["--jobs", str(args.jobs)]
     return " ".join(words)
 
 
@@ -142,6 +153,8 @@ def run(args: argparse.Namespace) -> int:
     from uavoid.study.report import prepare_out_dir
 
     laws = check_laws(name_list(args.laws, "--laws"))
+    if args.jobs < 0:
+        raise InputError("must be at least 0 (0: one per CPU)", field="--jobs", value=args.jobs)
     if args.optimal and importlib.util.find_spec("casadi") is None:
         raise InputError(
             "needs CasADi: pip install 'uavoid[optimal]'", field="--optimal", value=True
@@ -150,7 +163,9 @@ def run(args: argparse.Namespace) -> int:
     out = prepare_out_dir(args.out)  # fail now, not after the work
     progress = _Progress()
     try:
-        result = run_campaign(scenarios, laws, optimal=args.optimal, progress=progress, meta=meta)
+        result = run_campaign(
+            scenarios, laws, optimal=args.optimal, progress=progress, meta=meta, jobs=args.jobs
+        )
     finally:
         progress.close()
     print(format_summary_table(result))
