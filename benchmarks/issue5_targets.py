@@ -45,6 +45,7 @@ import numpy as np  # noqa: E402
 
 from uavoid import __version__  # noqa: E402
 from uavoid.campaign import CampaignEvent, CampaignResult, run_campaign  # noqa: E402
+from uavoid.guidance import make_law  # noqa: E402
 from uavoid.io.scenario_file import load_scenario  # noqa: E402
 from uavoid.scenarios import PAPER_SCENARIOS  # noqa: E402
 from uavoid.sim import simulate  # noqa: E402
@@ -185,14 +186,23 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
             p90, top = np.percentile(per_step, 90), per_step.max()
             print(f"    {'':<44} (90th percentile {p90:,.1f} us, max {top:,.1f} us)")
         _say(f"{law}: batch of {batch_n:,} encounters, {batch_steps} steps ...")
+        law_obj = make_law(law)
         t0 = time.perf_counter()
-        res = simulate(batch, law, record=False, max_time=batch_steps * batch[0].dt)
+        res = simulate(batch, law_obj, record=False, max_time=batch_steps * batch[0].dt)
         wall = time.perf_counter() - t0
         steps = float(res.step_active.sum())
-        law_rate = steps / (float(res.step_law_time_ns.sum()) * 1e-9)
+        law_s = float(res.step_law_time_ns.sum()) * 1e-9
+        law_rate = steps / law_s
         _row(f"batch of {batch_n:,}: the law's encounter-steps/s", f"{law_rate:,.0f}/s",
              "batch_encounter_steps_per_s", law_rate)  # fmt: skip
         print(f"    {'':<44} (with the simulator: {steps / wall:,.0f}/s)")
+        plans = getattr(law_obj, "full_plans", None)
+        if plans:  # where the law's time goes (near-optimal counts its full plans)
+            plan_s = float(getattr(law_obj, "full_plan_time_s", 0.0))
+            rest = steps - plans
+            print(f"    {'':<44} (full plans: {plans:,} of {steps:,.0f} encounter-steps, "
+                  f"{100 * plans / steps:.0f} %, {1e6 * plan_s / plans:.1f} us each; "
+                  f"the rest {1e6 * (law_s - plan_s) / max(rest, 1):.1f} us each)")  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -37,6 +37,7 @@ the faster tangent. What changes (see ``docs/near-optimal.md``):
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, fields
 from typing import Any, ClassVar, NamedTuple
@@ -431,6 +432,14 @@ class NearOptimal:
     params : NearOptimalParams, optional
     **overrides
         Fields of :class:`NearOptimalParams` to change.
+
+    Attributes
+    ----------
+    full_plans : int
+        Encounter-steps since the last ``reset`` that needed a full plan (the
+        candidates' costing and checks); the others were clear or only tracked.
+    full_plan_time_s : float
+        Wall time spent in those plans (included in the law's step times).
     """
 
     name: ClassVar[str]
@@ -479,6 +488,8 @@ class NearOptimal:
         self._last_sign = np.zeros(n_encounters, dtype=np.int8)  # of the last |u| >= C / 10
         self._reversals = np.zeros(n_encounters)  # reversals, forgotten over reversal_decay_s
         self._last_turn = np.zeros(n_encounters, dtype=np.int8)  # sign of the last u != 0
+        self.full_plans = 0
+        self.full_plan_time_s = 0.0
 
     def command(self, obs: Observation) -> Command:
         """Turn-rate command for every encounter (see the module docstring)."""
@@ -572,6 +583,7 @@ class NearOptimal:
             best[kept], side[kept] = self._plan_k[kept], self._side[kept]
             todo = todo[~ok_t]
         if todo.size:
+            t_plan = time.perf_counter()
             sub = self._manoeuvre(
                 obs, todo, r[todo], dist[todo], floor[todo], ride[todo], chi_g[todo]
             )
@@ -586,6 +598,8 @@ class NearOptimal:
                 )  # fmt: skip
                 target[again], nxt_shift[again], best[again], side[again], _ = sub
             self._plan_age[todo] = 0.0
+            self.full_plans += int(todo.size)
+            self.full_plan_time_s += time.perf_counter() - t_plan
 
         # dead-beat tracking with feed-forward: aim the heading at the end of the step at
         # the target seen from where the step ends, so a tangent is reached without
