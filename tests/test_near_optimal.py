@@ -130,6 +130,16 @@ def test_blocked_path_takes_the_shorter_side() -> None:
     assert cmd.side[0] == -1 and cmd.turn_rate[0] < 0
 
 
+def test_full_plans_are_counted() -> None:
+    law = NearOptimal()
+    law.command(_obs(heading=np.pi / 2, intruders=((5000.0, 10000.0, 0.0, 0.0, 0.0),)))
+    assert law.full_plans == 0 and law.full_plan_time_s == 0.0  # clear: no plan
+    law.command(_obs(intruders=((300.0, 10000.0, 0.0, 0.0, 0.0),)))
+    assert law.full_plans == 1 and law.full_plan_time_s > 0.0
+    law.reset(1)
+    assert law.full_plans == 0 and law.full_plan_time_s == 0.0
+
+
 def test_inside_the_circle_flies_away() -> None:
     law = NearOptimal()
     cmd = law.command(_obs(heading=0.0, intruders=((0.0, 500.0, 0.0, 0.0, 0.0),)))
