@@ -257,6 +257,22 @@ def test_an_encounter_flies_the_same_bits_alone_and_in_a_batch() -> None:
             np.testing.assert_array_equal(getattr(many, name), getattr(one, name), name)
 
 
+def test_one_encounter_heading_wrap_leaves_the_others_bits() -> None:
+    # one ownship turns across +-pi, where its heading is wrapped; wrapping is not
+    # exact, so the others' headings (in (-pi, pi] already) must not be wrapped with it
+    # (random-s1-0179 moved random-s1-0188's heading by a rounding at 37 s)
+    across = make(heading=3.1, goal=(-10_000.0, -1_000.0), max_time=5.0, name="across")
+    others = [
+        make(heading=h, goal=(10_000.0 * np.cos(h + 0.4), 10_000.0 * np.sin(h + 0.4)),
+             max_time=5.0, name=f"other{k}")
+        for k, h in enumerate(np.linspace(-3.0, 3.0, 13))
+    ]  # fmt: skip
+    batch = simulate([across, *others], "goal")
+    assert np.abs(batch[0].psi).max() <= np.pi and batch[0].psi[-1] < 0.0  # it wrapped
+    for e, s in enumerate(others, start=1):
+        np.testing.assert_array_equal(batch[e].psi, simulate(s, "goal").single().psi)
+
+
 def test_merged_weaving_intruders_keep_their_own_bits() -> None:
     rng = np.random.default_rng(5)
     models = [

@@ -673,8 +673,11 @@ class _Run:
             t_end = t + h
             ip, iv, ia = traffic.state(t_end[traffic.encounter] if any_arriving else (k + 1) * dt)
             p_old, psi_old = p, psi
-            if np.abs(psi_new).max(initial=0.0) > np.pi:
-                psi_new = wrap_pi(psi_new)
+            # (only the headings that left (-pi, pi]: wrapping is not exact, and one
+            # encounter's wrap must not move another's heading by a rounding)
+            over = np.abs(psi_new) > np.pi
+            if over.any():
+                psi_new = np.where(over, wrap_pi(psi_new), psi_new)
             if all_active:
                 p, psi = _freeze(p_new), _freeze(psi_new)
             else:
