@@ -277,11 +277,8 @@ def test_jobs_give_the_same_table(suite: list[Any]) -> None:
     for name, _ in COLUMNS:
         if name == "decision_time_median_us":  # wall time
             continue
-        a, b = one.column(name), two.column(name)
-        if a.dtype.kind == "f":  # (a smaller batch can round differently in the last bit)
-            np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-9, err_msg=name)
-        else:
-            np.testing.assert_array_equal(b, a, err_msg=name)
+        # (an encounter flies the same bits alone and in any batch)
+        np.testing.assert_array_equal(two.column(name), one.column(name), err_msg=name)
     assert set(two.batch_decision_time_us) == {"goal", "near-optimal"}
     assert all(t > 0 for t in two.batch_decision_time_us.values())
 

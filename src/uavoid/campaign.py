@@ -632,12 +632,12 @@ def run_campaign(
     jobs : int
         Worker processes (0: one per CPU). With more than one, each law's suite
         is flown as that many interleaved batches, one per process, and the
-        optima are solved that many at a time. The table is the same as with
-        one batch, to rounding (a batch's numpy arithmetic can differ in the
-        last bit with its size); the decision times are those of the smaller
-        batches, on cores that share the machine, so take timing figures with
-        ``jobs=1``. The workers are started with ``spawn``: a script that calls
-        this must guard its top level with ``if __name__ == "__main__":``, and
+        optima are solved that many at a time. The table is the one batch's,
+        to the bit (an encounter is flown the same alone and in any batch), but
+        the decision times are those of the smaller batches, on cores that
+        share the machine, so take timing figures with ``jobs=1``. The workers
+        are started with ``spawn``: a script that calls this must guard its
+        top level with ``if __name__ == "__main__":``, and
         law objects and ``optimal_kwargs`` must pickle (a ``progress`` callback
         in ``optimal_kwargs`` is dropped: the solves report through
         ``progress``).

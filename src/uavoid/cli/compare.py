@@ -9,7 +9,7 @@ summary.json, summary.md and figures/ (time over the optimum, or over the
 straight line without it; minimum separation over Rp; sign changes of u).
 Progress goes to stderr (a tqdm bar when tqdm is installed). ``--jobs N`` flies
 each law's suite as N batches in N worker processes and solves N optima at a
-time (the table is the same; take decision times from a run with one job).
+time (the same table, to the bit; take decision times from a run with one job).
 """
 
 from __future__ import annotations
