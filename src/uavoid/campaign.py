@@ -4,8 +4,11 @@
 simulator (``simulate(scenarios, law, record=False)``) and, on request, solves
 each encounter's minimum-time optimum (:func:`uavoid.optimal.api.solve_optimal`,
 one encounter at a time, cached on disk by that module, so an interrupted
-campaign resumes where it stopped). The result is a :class:`CampaignResult`: a
-struct-of-arrays table with one row per encounter and law (the simulator's
+campaign resumes where it stopped). With ``jobs`` above 1 it does both on that
+many worker processes (each law's suite as interleaved batches, the optima in
+parallel), with the same table to the bit. The result is a
+:class:`CampaignResult`: a struct-of-arrays table with one row per encounter
+and law (the simulator's
 metrics, what the suite put in the encounter, and the optimum), its per-law
 :meth:`~CampaignResult.summary`, CSV and pandas forms.
 
