@@ -22,8 +22,12 @@ the constants in :data:`TARGETS`. The optimum of each encounter is solved one
 by one and cached on disk by :mod:`uavoid.optimal` (``$UAVOID_CACHE_DIR`` or
 ``~/.cache/uavoid/optimal``), so an interrupted run resumes where it stopped;
 progress goes to stderr. Threads of the numeric libraries are pinned to 1.
+``--jobs N`` flies the campaigns (a) to (c) and solves their optima on N worker
+processes (the same figures, to the bit, sooner); (d) is always timed in this
+process, on one thread, with nothing else of the script running.
 
     .venv/bin/python benchmarks/issue5_targets.py [--n 200] [--seed 1] [--no-optimal]
+        [--jobs 1]
 """
 
 from __future__ import annotations
@@ -213,9 +217,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--laws", default=",".join(LAWS), help="default near-optimal,paper")
     parser.add_argument("--batch-n", type=int, default=10_000, help="batch size for (d)")
     parser.add_argument("--batch-steps", type=int, default=50, help="batch steps for (d)")
+    parser.add_argument("--jobs", type=int, default=1, help="worker processes for (a)-(c)")
     args = parser.parse_args(argv)
-    if args.n < 1 or args.batch_n < 1 or args.batch_steps < 1:
-        parser.error("--n, --batch-n and --batch-steps must be at least 1")
+    if args.n < 1 or args.batch_n < 1 or args.batch_steps < 1 or args.jobs < 0:
+        parser.error("--n, --batch-n and --batch-steps must be at least 1, --jobs at least 0")
     laws = tuple(x.strip() for x in args.laws.split(","))
     optimal = not args.no_optimal
 
@@ -223,11 +228,15 @@ def main(argv: list[str] | None = None) -> int:
           f"{'solved, cached on disk' if optimal else 'skipped'})")  # fmt: skip
     t0 = time.perf_counter()
     paper = [load_scenario(i) for i in PAPER_SCENARIOS]
-    res = run_campaign(paper, laws, optimal=optimal, progress=_Progress("paper"))
+    res = run_campaign(paper, laws, optimal=optimal, progress=_Progress("paper"), jobs=args.jobs)
     _report_campaign("paper scenarios", res)
     suite = random_suite(args.n, seed=args.seed)
     res = run_campaign(
-        suite, laws, optimal=optimal, progress=_Progress(f"random n={args.n} seed={args.seed}")
+        suite,
+        laws,
+        optimal=optimal,
+        progress=_Progress(f"random n={args.n} seed={args.seed}"),
+        jobs=args.jobs,
     )
     _report_campaign(f"random suite (seed {args.seed})", res)
     if res.optimal:
