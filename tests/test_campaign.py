@@ -236,7 +236,10 @@ def test_a_replayed_suite_flies_the_same_intruders(suite: list[Any]) -> None:
     for kwargs, name in (
         ({"every_s": 0.0}, "every_s"),
         ({"every_s": math.nan}, "every_s"),
+        ({"every_s": "two"}, "every_s"),
+        ({"every_s": None}, "every_s"),
         ({"noise_m": -1.0}, "noise_m"),
+        ({"noise_m": "x"}, "noise_m"),
         ({"noise_m": 1.0}, "rng"),
     ):
         with pytest.raises(InputError) as err:

@@ -25,7 +25,7 @@ import numpy as np
 from uavoid.angles import heading_to_course
 from uavoid.errors import InputError
 from uavoid.motion import CosineTurn, Static, Straight, Track, Turn
-from uavoid.motion.base import MotionModel
+from uavoid.motion.base import MotionModel, as_values
 from uavoid.scenario import Intruder, Scenario
 from uavoid.units import DEG, FT
 
@@ -253,10 +253,8 @@ def replayed(
     >>> type(s.intruders[0].motion).__name__
     'Track'
     """
-    if not (np.isfinite(every_s) and every_s > 0.0):
-        raise InputError("must be positive", field="every_s", value=every_s)
-    if not (np.isfinite(noise_m) and noise_m >= 0.0):
-        raise InputError("must be finite and >= 0", field="noise_m", value=noise_m)
+    every_s = float(as_values(every_s, "every_s", n=1, minimum=0.0, strictly=True)[0])
+    noise_m = float(as_values(noise_m, "noise_m", n=1, minimum=0.0)[0])
     if noise_m > 0.0 and rng is None:
         raise InputError("a generator is needed for noise", field="rng")
     times = np.arange(-10.0, scenario.max_time + 10.0 + 0.5 * every_s, every_s)

@@ -132,10 +132,13 @@ def as_values(
     Raises
     ------
     InputError
-        Naming ``field`` if the value is not finite, of the wrong shape, or
-        below ``minimum`` (``<=`` it when ``strictly``).
+        Naming ``field`` if the value is not a number, not finite, of the wrong
+        shape, or below ``minimum`` (``<=`` it when ``strictly``).
     """
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    try:
+        arr = np.atleast_1d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):
+        raise InputError("must be a number", field=field, value=value) from None
     if arr.ndim != 1:
         raise InputError(f"expected a scalar or a 1-d array, got shape {arr.shape}", field=field)
     if n is not None:
