@@ -85,16 +85,15 @@ class InputError(UavoidError, ValueError):
 
     def located(self, source: str | None = None, line: int | None = None) -> InputError:
         """Return a copy of this error of the same class with a source and line filled in."""
-        new = type(self).__new__(type(self))
-        InputError.__init__(
-            new,
+        return _rebuilt(
+            type(self),
             self.message,
-            field=self.field,
-            value=self.value if self.has_value else InputError._MISSING,
-            source=source if source is not None else self.source,
-            line=line if line is not None else self.line,
+            self.field,
+            self.has_value,
+            self.value,
+            source if source is not None else self.source,
+            line if line is not None else self.line,
         )
-        return new
 
 
 def _rebuilt(
