@@ -54,6 +54,7 @@ from numpy.typing import NDArray
 from uavoid.errors import InputError, UavoidError
 from uavoid.guidance.base import GuidanceLaw
 from uavoid.scenario import Scenario
+from uavoid.sim.result import encounter_step_median_us
 from uavoid.units import FT
 
 __all__ = [
@@ -522,7 +523,7 @@ def _fly_all(
     alike, so the chunks take about as long); the per-encounter arrays come back
     in the suite's order, the per-step ones chunk after chunk.
     """
-    if pool is None or chunks <= 1:
+    if pool is None:
         return _fly(items, law)
     parts = list(pool.map(_fly, [items[j::chunks] for j in range(chunks)], [law] * chunks))
     out: dict[str, NDArray[Any]] = {}
@@ -565,10 +566,7 @@ def _campaign_work(
         t0 = time.perf_counter()
         batch = _fly_all(items, law, pool, chunks)
         elapsed[name] = time.perf_counter() - t0
-        steps = batch["step_law_time_ns"]
-        batch_time[name] = (
-            float(np.median(steps / batch["step_active"])) / 1e3 if steps.size else math.nan
-        )
+        batch_time[name] = encounter_step_median_us(batch["step_law_time_ns"], batch["step_active"])
         flown.append(batch)
         say(CampaignEvent("simulate", k + 1, len(names), name, f"{elapsed[name]:.1f} s"))
 

@@ -63,7 +63,7 @@ from numpy.typing import NDArray
 from uavoid.errors import InputError
 from uavoid.units import to_unit
 
-__all__ = ["METRIC_KEYS", "BatchResult", "SimulationResult"]
+__all__ = ["METRIC_KEYS", "BatchResult", "SimulationResult", "encounter_step_median_us"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -247,6 +247,19 @@ turn_rate_sign_changes, turn_rate_total_variation, decision_time_median_us
                 writer.writerow(row)
 
 
+def encounter_step_median_us(
+    step_law_time_ns: NDArray[np.int64], step_active: NDArray[np.int64]
+) -> float:
+    """Median over steps of the law's time per active encounter, us (NaN: no step).
+
+    :attr:`BatchResult.decision_time_encounter_step_median_us` of the steps given
+    (a campaign flown as several batches passes all their steps).
+    """
+    if step_law_time_ns.size == 0:
+        return math.nan
+    return float(np.median(step_law_time_ns / step_active)) / 1e3
+
+
 @dataclass(frozen=True, eq=False)
 class BatchResult:
     """The result of :func:`uavoid.sim.simulate` for ``E`` encounters.
@@ -391,9 +404,7 @@ turn_rate_sign_changes, turn_rate_total_variation, decision_time_median_us : (E,
     @property
     def decision_time_encounter_step_median_us(self) -> float:
         """Median over the steps of the law's time per active encounter, microseconds."""
-        if self.step_law_time_ns.size == 0:
-            return math.nan
-        return float(np.median(self.step_law_time_ns / self.step_active)) / 1e3
+        return encounter_step_median_us(self.step_law_time_ns, self.step_active)
 
     def metrics(self) -> list[dict[str, Any]]:
         """:meth:`SimulationResult.metrics` of every encounter, in order."""
