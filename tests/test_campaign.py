@@ -193,6 +193,14 @@ def test_bad_input(suite: list[Any]) -> None:
         run_campaign(suite, [])
 
 
+@pytest.mark.parametrize("seed", [-1, 1.5, True, "1", None])
+def test_random_suite_bad_seed(seed: Any) -> None:
+    # (numpy's own ValueError or TypeError escaped before, a traceback on the command line)
+    with pytest.raises(InputError, match="seed") as err:
+        random_suite(2, seed=seed)
+    assert err.value.field == "seed"
+
+
 def test_optimal_without_casadi_fails_first(
     suite: list[Any], monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -68,6 +68,7 @@ def test_scenarios_with_the_exact_optimum(
         (["--scenarios", "paper-head-on", "--seed", "3"], "drop --seed"),
         (["--scenarios", "no-such-scenario"], "no-such-scenario"),
         (["--jobs", "-1"], "--jobs = -1"),
+        (["--seed", "-1"], "--seed = -1"),
         (["--jobs", "two"], "invalid int value"),
     ],
 )

@@ -165,6 +165,8 @@ def random_suite(n: int, *, seed: int, params: SuiteParams | None = None) -> lis
     """
     if n < 1:
         raise InputError("must be at least 1", field="n", value=n)
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise InputError("must be an integer >= 0", field="seed", value=seed)
     prm = params or SuiteParams()
     rng = np.random.default_rng(seed)
     out = []

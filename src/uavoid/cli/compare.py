@@ -129,6 +129,8 @@ def _scenarios(args: argparse.Namespace) -> tuple[list[Any], dict[str, Any]]:
     seed = DEFAULT_SEED if args.seed is None else args.seed
     if n < 1:
         raise InputError("must be at least 1", field="--n", value=n)
+    if seed < 0:
+        raise InputError("must be at least 0", field="--seed", value=seed)
     return make_suite(suite, n, seed=seed), {"suite": suite, "n": n, "seed": seed}
 
 
