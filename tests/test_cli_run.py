@@ -75,11 +75,21 @@ def test_default_law() -> None:
         (["run", "paper-head-on", "--dt", "-1 s"], "--dt"),
         (["run", "paper-head-on", "--animate", "a.mp4"], "--animate"),
         (["run", "paper-head-on", "--json", "/no/such/dir/x.json"], "--json"),
+        (["run", "paper-head-on", "--plot", "x.xyz"], "--plot = 'x.xyz'"),
+        (["run", "paper-head-on", "--plot", "x"], "--plot = 'x'"),
+        (["run", "paper-head-on", "--dt", "1e-9"], "--dt = '1e-9'"),
+        (["run", "paper-head-on", "--dt", "20 min"], "must not exceed max_time"),
+        (["run", "random-s1-100000"], "at most 99,999"),
+        (["optimal", "paper-head-on", "--plot", "x.xyz"], "--plot = 'x.xyz'"),
+        (["run", "paper-head-on", "--json", "{tmp}"], "--json = "),
+        (["run", "paper-head-on", "--csv", "{tmp}"], "--csv = "),
     ],
 )
 def test_errors_are_one_line_exit_2(
-    argv: list[str], needle: str, capsys: pytest.CaptureFixture[str]
+    argv: list[str], needle: str, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
+    # ("{tmp}": a directory where a file is to be written, the write itself fails)
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1

@@ -19,7 +19,7 @@ from uavoid.io.scenario_file import builtin_ids, load_scenario
 from uavoid.motion import CosineTurn, Static, Straight, Turn
 from uavoid.scenario import Intruder, Scenario
 from uavoid.sim import METRIC_KEYS, BatchResult, simulate
-from uavoid.sim.simulator import _arc, _closest_to_goal, _inside_fraction, _Traffic
+from uavoid.sim.simulator import MAX_STEPS, _arc, _closest_to_goal, _inside_fraction, _Traffic
 from uavoid.units import FT
 
 
@@ -357,6 +357,20 @@ def test_one_dt_per_batch() -> None:
         simulate([], "goal")
     with pytest.raises(InputError, match="unknown guidance law"):
         simulate(a, "no-such-law")
+
+
+def test_dt_override_is_checked_against_max_time() -> None:
+    a = make(dt=0.1, name="a")
+    # (a step past the time limit flew one step and judged the encounter on it)
+    with pytest.raises(InputError, match="must not exceed max_time") as info:
+        simulate(a, "goal", dt=2.0 * a.max_time)
+    assert info.value.field == "dt"
+    with pytest.raises(InputError, match="must not exceed max_time"):
+        simulate(a, "goal", dt=0.5, max_time=0.25)
+    # (numpy's MemoryError for the histories before)
+    with pytest.raises(InputError, match="steps, more than") as info:
+        simulate(a, "goal", dt=a.max_time / (MAX_STEPS + 1.0))
+    assert info.value.field == "dt"
 
 
 def test_to_csv_and_to_pandas(tmp_path: Path) -> None:

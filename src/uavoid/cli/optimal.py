@@ -71,6 +71,10 @@ def run(args: argparse.Namespace) -> int:
     from uavoid.optimal.api import solve_optimal
     from uavoid.units import to_unit
 
+    if args.plot:  # (before a solve that may take minutes)
+        from uavoid.plot import figure_path
+
+        figure_path(args.plot, "--plot")
     scenario = _load(args.scenario)
     result = solve_optimal(scenario, nodes=args.nodes, cache=not args.no_cache, progress=True)
     unit = scenario.display_units

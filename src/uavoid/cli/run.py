@@ -13,6 +13,7 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -105,6 +106,15 @@ def _out(path: str | None, option: str) -> Path | None:
     return p
 
 
+def _write(path: Path, option: str, write: Callable[[Path], object]) -> None:
+    try:
+        write(path)
+    except OSError as err:
+        raise InputError(
+            f"cannot write: {err.strerror or err}", field=option, value=str(path)
+        ) from None
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``uavoid run``; returns the exit status."""
     from uavoid.guidance import make_law
@@ -117,22 +127,31 @@ def run(args: argparse.Namespace) -> int:
     if dt is not None and dt <= 0:
         raise InputError("must be positive", field="--dt", value=args.dt)
     outs = {k: _out(getattr(args, k), f"--{k}") for k in ("plot", "json", "csv", "animate")}
+    if outs["plot"] is not None:
+        from uavoid.plot import figure_path
+
+        figure_path(outs["plot"], "--plot")
     if outs["animate"] is not None and outs["animate"].suffix.lower() != ".gif":
         raise InputError("the animation is a GIF: use a .gif name", field="--animate",
                          value=args.animate)  # fmt: skip
     scenario = load_scenario(args.scenario)
     load_builtin_laws()
     law = make_law(args.law)
-    result = simulate(scenario, law, dt=dt).single()
+    try:
+        result = simulate(scenario, law, dt=dt).single()
+    except InputError as err:
+        if err.field != "dt" or dt is None:
+            raise
+        raise InputError(err.message, field="--dt", value=args.dt) from None
     metrics = result.metrics()
     unit = scenario.display_units
     print(format_summary(metrics, unit=unit, safety_radius=scenario.safety_radius,
                          dt=result.dt))  # fmt: skip
 
     if outs["json"] is not None:
-        outs["json"].write_text(json.dumps(metrics, indent=2) + "\n")
+        _write(outs["json"], "--json", lambda p: p.write_text(json.dumps(metrics, indent=2) + "\n"))
     if outs["csv"] is not None:
-        result.to_csv(outs["csv"], length_unit=unit)
+        _write(outs["csv"], "--csv", lambda p: result.to_csv(p, length_unit=unit))
     if outs["plot"] is not None or outs["animate"] is not None:
         trace = Trace.from_result(result, label=args.law)
         names = [i.name for i in scenario.intruders]

@@ -183,9 +183,9 @@ def load_scenario(path_or_id: str | os.PathLike[str]) -> Scenario:
         A built-in id (:func:`builtin_ids`, optionally with ``-v1``), an
         encounter of the random suite by the name ``uavoid compare`` prints
         (``random-s<seed>-<index>``, as :func:`uavoid.suite.random_suite` with its
-        default parameters makes it; a file of that name is read instead), or the
-        path of a scenario file. A string that is a built-in id is the
-        built-in, even if a file of that name exists.
+        default parameters makes it, index at most 99,999; a file of that name is
+        read instead), or the path of a scenario file. A string that is a built-in
+        id is the built-in, even if a file of that name exists.
 
     Returns
     -------
@@ -210,6 +210,13 @@ def load_scenario(path_or_id: str | os.PathLike[str]) -> Scenario:
             from uavoid.suite import random_suite  # (it builds on this module)
 
             seed, index = int(suite_id[1]), int(suite_id[2])
+            if index > _MAX_SUITE_INDEX:
+                # (encounter k is drawn after the k before it, about a millisecond each)
+                raise ScenarioError(
+                    f"a random-suite encounter's index is at most {_MAX_SUITE_INDEX:,}",
+                    field="scenario",
+                    value=path_or_id,
+                )
             return random_suite(index + 1, seed=seed)[index]
         path = Path(path_or_id)
     else:
@@ -378,6 +385,7 @@ def _intruder(k: int, table: Any, *, base_dir: Path | None, hashes: dict[str, st
 # --------------------------------------------------------------------------- error location
 
 _SUITE_ID = re.compile(r"random-s(\d+)-(\d+)")
+_MAX_SUITE_INDEX = 99_999
 _PATH_TOKEN = re.compile(r"([^.\[\]]+)(?:\[(\d+)\])?")
 
 

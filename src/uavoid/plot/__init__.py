@@ -12,7 +12,7 @@ Every function takes :class:`Trace` objects (plain arrays) and returns a
 :class:`matplotlib.figure.Figure`; :func:`save_figure` writes one.
 """
 
-from uavoid.plot._common import save_figure
+from uavoid.plot._common import figure_path, save_figure
 from uavoid.plot.animate import animate_encounter
 from uavoid.plot.encounter import plot_encounter
 from uavoid.plot.overview import plot_overview
@@ -22,6 +22,7 @@ from uavoid.plot.trace import Trace
 __all__ = [
     "Trace",
     "animate_encounter",
+    "figure_path",
     "plot_encounter",
     "plot_intruder_acceleration",
     "plot_overview",

@@ -18,6 +18,7 @@ from uavoid.units import to_unit
 __all__ = [
     "LENGTH_UNITS",
     "acceleration_unit",
+    "figure_path",
     "law_color",
     "length_label",
     "new_figure",
@@ -85,15 +86,45 @@ def new_figure(width: float, height: float) -> Figure:
     return fig
 
 
+def figure_path(file: str | Path, field: str = "file") -> Path:
+    """``file`` as a path whose suffix is a format matplotlib writes.
+
+    Raises
+    ------
+    InputError
+        Naming ``field``, for a suffix that is none of those formats (or none).
+
+    Examples
+    --------
+    >>> figure_path("encounter.svg").name
+    'encounter.svg'
+    >>> figure_path("encounter.xyz", "--plot")
+    Traceback (most recent call last):
+    ...
+    uavoid.errors.InputError: --plot = 'encounter.xyz': ...
+    """
+    path = Path(file)
+    known = Figure().canvas.get_supported_filetypes()
+    if path.suffix[1:].lower() not in known:
+        raise InputError(
+            "the figure's format is its suffix, one of "
+            + ", ".join(f".{k}" for k in sorted(known)),
+            field=field,
+            value=str(file),
+        )
+    return path
+
+
 def save_figure(fig: Figure, file: str | Path, *, dpi: int = 120) -> Path:
     """Write a figure to ``file`` (format from the suffix, PNG usually).
 
     Raises
     ------
     InputError
-        If the file cannot be written (missing directory, permissions).
+        If the suffix is not a format matplotlib writes (:func:`figure_path`), or
+        the file cannot be written (missing directory, permissions).
     """
-    path = Path(file)
+    path = figure_path(file)
     try:
         fig.savefig(path, dpi=dpi, bbox_inches="tight")
     except OSError as err:

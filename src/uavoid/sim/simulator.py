@@ -74,6 +74,8 @@ FloatArray = NDArray[np.float64]
 _GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0
 _REFINE_ITERATIONS = 60
 _ZERO_RATE = 1e-9
+MAX_STEPS = 10_000_000
+"""Most steps of one encounter (``max_time / dt``): 11.6 days at 0.1 s."""
 """Turn rates with ``|u| <= _ZERO_RATE * C`` count as zero for the sign-change metric."""
 
 
@@ -113,7 +115,8 @@ def simulate(
     ------
     InputError
         For no scenarios, scenarios with different ``dt`` and no override, a
-        ``dt`` or ``max_time`` that is not finite and positive, or an unknown
+        ``dt`` or ``max_time`` that is not finite and positive, a ``dt`` longer
+        than a ``max_time`` or more than ``MAX_STEPS`` steps of it, or an unknown
         law name.
     UavoidError
         If the law returns a command of the wrong shape, a non-finite turn
@@ -150,6 +153,14 @@ def simulate(
         limits = np.array([s.max_time for s in items])
     else:
         limits = np.full(len(items), _positive(max_time, "max_time"))
+    if step > limits.min():
+        raise InputError(f"must not exceed max_time = {limits.min():.6g} s", field="dt", value=dt)
+    if limits.max() / step > MAX_STEPS:
+        raise InputError(
+            f"max_time / dt = {limits.max() / step:.3g} steps, more than {MAX_STEPS:,}",
+            field="dt",
+            value=step,
+        )
     return _Run(items, law_obj, step, limits, record).run()
 
 
