@@ -331,6 +331,20 @@ def test_the_goal_bearing_being_flown_is_not_dropped_at_a_graze() -> None:
     assert res.turn_rate_sign_changes[0] <= 2
 
 
+@pytest.mark.parametrize("compiled", [True, False])
+@pytest.mark.parametrize("rate", [31.4, 1e4, 1e9])
+def test_a_turn_rate_limit_beyond_half_a_circle_per_step(rate: float, compiled: bool) -> None:
+    # the deadbands are fractions of C: at C = 1e4 rad/s (dt = 0.1 s) every command
+    # below 1 rad/s was sent as 0 and every one back below 100 rad/s, and the ownship
+    # turned off once and never back to its goal; at 1e9 it never turned at all and
+    # flew through the intruder. They are fractions of min(C, pi / dt) now
+    sc = replace(load_scenario("paper-crossing"), max_turn_rate=rate)
+    res = simulate(sc, NearOptimal(compiled=compiled), record=False)
+    assert res.arrived[0]
+    assert res.min_separation_m[0] >= sc.safety_radius - 1 * FT
+    assert res.turn_rate_sign_changes[0] <= 1
+
+
 @pytest.mark.parametrize("left", [True, False])
 def test_goal_inside_the_turn_circle_is_reached(left: bool) -> None:
     # a goal abeam at half the turn radius lies inside the circle of the turn toward it:

@@ -43,7 +43,7 @@ __all__ = ["AVAILABLE", "MIN_SPEED", "REVERSAL_TURN", "clear_step", "compiled_cl
 AVAILABLE = importlib.util.find_spec("numba") is not None
 _HELPERS = (
     "_wrap", "_saturate", "_sinc", "_hmd", "_cone_edge", "_straight_clear",
-    "_goal_inside", "_goal_target", "_fill_floor", "_bookkeep", "_held",
+    "_goal_inside", "_goal_target", "_fill_floor", "_bookkeep", "_held", "band_rate",
 )  # fmt: skip
 _compiled: Callable[..., bool] | None = None
 
@@ -226,6 +226,14 @@ def _goal_inside(
     return ox * ox + oy * oy < radius * radius
 
 
+def band_rate(c: float, dt: float) -> float:
+    """The turn rate the deadbands are fractions of: ``C``, at most half a circle per step.
+
+    (``min(C, pi / dt)``, as ``NearOptimal.command`` takes it.)
+    """
+    return min(c, math.pi / dt)
+
+
 def _bookkeep(
     e: int,
     best: int,
@@ -255,13 +263,14 @@ def _bookkeep(
     """
     uu = u[e]
     sign = 1 if uu > 0.0 else (-1 if uu < 0.0 else 0)
-    if sign == -last_turn[e] and abs(uu) < reverse_deadband * cmax[e]:
+    c_band = band_rate(cmax[e], dt)
+    if sign == -last_turn[e] and abs(uu) < reverse_deadband * c_band:
         u[e] = 0.0
     elif active[e] and sign != 0:
         last_turn[e] = sign
     if active[e]:
         reversals[e] = reversals[e] * decay
-        if abs(u[e]) >= REVERSAL_TURN * cmax[e] and sign != 0:
+        if abs(u[e]) >= REVERSAL_TURN * c_band and sign != 0:
             last_sign[e] = sign
         plan_k[e] = best
         plan_age[e] += dt
@@ -431,7 +440,7 @@ def clear_step(
             )  # fmt: skip
             tracked[e] = False
         uu = _wrap(target2 - psi) / dt
-        if abs(uu) < deadband * c:
+        if abs(uu) < deadband * band_rate(c, dt):
             uu = 0.0
         u[e] = _saturate(uu, c)
     if all_done:  # the law's bookkeeping: a tracked plan and its side are kept

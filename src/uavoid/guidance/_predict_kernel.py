@@ -916,7 +916,7 @@ def track_step(
         else:
             target2 = aim + shift
         uu = _kernel._wrap(target2 - psi) / dt
-        if abs(uu) < deadband * c:
+        if abs(uu) < deadband * _kernel.band_rate(c, dt):
             uu = 0.0
         u[e] = _kernel._saturate(uu, c)
     # every encounter clear or tracked: the law's bookkeeping

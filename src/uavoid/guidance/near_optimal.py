@@ -305,7 +305,9 @@ class NearOptimalParams:
         clear. 0 plans fully every step.
     deadband : float
         Commands smaller than this fraction of ``C`` are sent as 0, so numerical
-        noise on a straight tangent is not a turn (1e-4).
+        noise on a straight tangent is not a turn (1e-4). (Here and for
+        ``reverse_deadband``, ``C`` is at most ``pi / dt``, half a circle per step: a
+        larger limit turns no further in a step.)
     turning_iterations : int
         Regula-falsi iterations refining a turning intruder's cone edges (8).
     commit_ratio : float
@@ -638,9 +640,13 @@ class NearOptimal:
             ok = ((d_s[:, 0, :] >= floor[rows]) | ~mask[rows]).all(axis=1)
             target2[rows[ok]] = psi[rows[ok]]
         u = _wrap(target2 - psi) / obs.dt
-        u = np.where(np.abs(u) < prm.deadband * cmax, 0.0, u)
+        # (the bands are fractions of C, but of no more than half a circle per step: a
+        # larger C turns no further in a step, and a band of a fraction of it zeroed every
+        # command, so that at C = 1e4 rad/s the ownship never turned back to its goal)
+        c_band = np.minimum(cmax, np.pi / obs.dt)
+        u = np.where(np.abs(u) < prm.deadband * c_band, 0.0, u)
         u = saturate(u, cmax)
-        u = self._hold_sign(u, cmax, obs.active)
+        u = self._hold_sign(u, c_band, obs.active)
 
         keep = obs.active
         switched = (best != self._plan_k) & (best != 0) & (self._plan_k != 0)
@@ -655,11 +661,11 @@ class NearOptimal:
         flown = np.where(reached, _wrap(psi + u * obs.dt), target)
         self._target = np.where(keep & (best != 0), flown, np.nan)
         conflict = (best != 0) & keep
-        self._count_reversals(u, cmax, switched, keep, obs.dt)
+        self._count_reversals(u, c_band, switched, keep, obs.dt)
         return Command(turn_rate=u, conflict=conflict, side=side)
 
     def _hold_sign(self, u: FloatArray, cmax: FloatArray, keep: NDArray[np.bool_]) -> FloatArray:
-        """``u`` with commands against the last turn and below ``reverse_deadband C`` as 0.
+        """``u`` with commands against the last turn and below ``reverse_deadband cmax`` as 0.
 
         Also records the sign of the last non-zero command of the encounters ``keep``.
         Mirrored, with :meth:`_count_reversals` on a step without a change of plan, in
