@@ -97,6 +97,7 @@ def _line_of(text: str, fragment: str) -> int:
         ('speed = "337 ft/s"\nmax', 'speed = "-337 ft/s"\nmax', "ownship.speed", "-337 ft/s"),
         ('dt = "0.1 s"', 'dt = "0 s"', "simulation.dt", "0 s"),
         ('dt = "0.1 s"', 'dt = "601 s"', "simulation.dt", "601 s"),
+        ('dt = "0.1 s"', 'dt = "1e-9 s"', "simulation.dt", "1e-9 s"),  # (too many steps)
         ('max_time = "600 s"', 'max_time = "-1 s"', "simulation.max_time", "-1 s"),
         ('"0.1 rad/s"', '"0 deg/s"', "ownship.max_turn_rate", "0 deg/s"),
         ('radius = "6000 ft"', 'radius = "0 ft"', "separation.radius", "0 ft"),

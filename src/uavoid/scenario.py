@@ -16,7 +16,10 @@ from numpy.typing import NDArray
 from uavoid.errors import ScenarioError
 from uavoid.motion.base import Composite, MotionModel
 
-__all__ = ["Intruder", "Scenario"]
+__all__ = ["MAX_STEPS", "Intruder", "Scenario"]
+
+MAX_STEPS = 10_000_000
+"""Most steps of one encounter (``max_time / dt``): 11.6 days at 0.1 s."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -165,6 +168,12 @@ def _validate(s: Scenario) -> None:
     if s.dt > s.max_time:
         raise ScenarioError(
             f"must not exceed max_time = {s.max_time:.6g} s", field="dt", value=s.dt
+        )
+    if s.max_time / s.dt > MAX_STEPS:
+        raise ScenarioError(
+            f"max_time / dt = {s.max_time / s.dt:.3g} steps, more than {MAX_STEPS:,}",
+            field="dt",
+            value=s.dt,
         )
     heading = float(s.heading)
     if not math.isfinite(heading):

@@ -64,7 +64,7 @@ from uavoid.angles import wrap_pi
 from uavoid.errors import InputError, UavoidError
 from uavoid.guidance.base import Command, GuidanceLaw, Observation, make_law
 from uavoid.motion.base import MotionModel, Static, Straight, Turn
-from uavoid.scenario import Scenario
+from uavoid.scenario import MAX_STEPS, Scenario
 from uavoid.sim.result import BatchResult
 
 __all__ = ["simulate"]
@@ -74,8 +74,6 @@ FloatArray = NDArray[np.float64]
 _GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0
 _REFINE_ITERATIONS = 60
 _ZERO_RATE = 1e-9
-MAX_STEPS = 10_000_000
-"""Most steps of one encounter (``max_time / dt``): 11.6 days at 0.1 s."""
 """Turn rates with ``|u| <= _ZERO_RATE * C`` count as zero for the sign-change metric."""
 
 
