@@ -98,6 +98,15 @@ def _line_of(text: str, fragment: str) -> int:
         ('dt = "0.1 s"', 'dt = "0 s"', "simulation.dt", "0 s"),
         ('dt = "0.1 s"', 'dt = "601 s"', "simulation.dt", "601 s"),
         ('dt = "0.1 s"', 'dt = "1e-9 s"', "simulation.dt", "1e-9 s"),  # (too many steps)
+        # (beyond MAX_SPEED and MAX_LENGTH: squares overflowed, and NaN was reported)
+        ('speed = "337 ft/s"\nmax', 'speed = "1e300 ft/s"\nmax', "ownship.speed",
+         "1e300 ft/s"),
+        ('goal = ["0 ft", "60760 ft"]', 'goal = ["0 ft", "1e300 ft"]', "ownship.goal",
+         ["0 ft", "1e300 ft"]),
+        ('position = ["-26430 ft", "17590 ft"]', 'position = ["-1e300 ft", "17590 ft"]',
+         "intruders[0].position", ["-1e300 ft", "17590 ft"]),
+        ('speed = "337 ft/s"\nlateral', 'speed = "1e300 ft/s"\nlateral', "intruders[0].speed",
+         "1e300 ft/s"),
         ('max_time = "600 s"', 'max_time = "-1 s"', "simulation.max_time", "-1 s"),
         ('"0.1 rad/s"', '"0 deg/s"', "ownship.max_turn_rate", "0 deg/s"),
         ('radius = "6000 ft"', 'radius = "0 ft"', "separation.radius", "0 ft"),

@@ -16,10 +16,15 @@ from numpy.typing import NDArray
 from uavoid.errors import ScenarioError
 from uavoid.motion.base import Composite, MotionModel
 
-__all__ = ["MAX_STEPS", "Intruder", "Scenario"]
+__all__ = ["MAX_LENGTH", "MAX_SPEED", "MAX_STEPS", "Intruder", "Scenario"]
 
 MAX_STEPS = 10_000_000
 """Most steps of one encounter (``max_time / dt``): 11.6 days at 0.1 s."""
+MAX_LENGTH = 1e8
+"""m: the largest coordinate, radius or tolerance of a scenario (2.5 times round the
+Earth; far beyond any encounter, and far below where a square overflows)."""
+MAX_SPEED = 1e4
+"""m/s: the largest speed of the ownship or an intruder at the start (Mach 30)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,6 +146,8 @@ def _point(value: Any, name: str) -> NDArray[np.float64]:
         raise ScenarioError("expected a point (east, north) in m", field=name, value=value)
     if not np.isfinite(arr).all():
         raise ScenarioError("must be finite", field=name, value=arr.tolist())
+    if np.abs(arr).max() > MAX_LENGTH:
+        raise ScenarioError(f"must be within {MAX_LENGTH:.0e} m", field=name, value=arr.tolist())
     arr.flags.writeable = False
     return arr
 
@@ -165,6 +172,15 @@ def _validate(s: Scenario) -> None:
         if not (math.isfinite(number) and number > 0.0):
             raise ScenarioError("must be finite and positive", field=name, value=value)
         put(s, name, number)
+    for name, top, unit in (
+        ("speed", MAX_SPEED, "m/s"),
+        ("goal_tolerance", MAX_LENGTH, "m"),
+        ("safety_radius", MAX_LENGTH, "m"),
+    ):
+        if getattr(s, name) > top:
+            raise ScenarioError(
+                f"must be at most {top:.0e} {unit}", field=name, value=getattr(s, name)
+            )
     if s.dt > s.max_time:
         raise ScenarioError(
             f"must not exceed max_time = {s.max_time:.6g} s", field="dt", value=s.dt
@@ -202,6 +218,17 @@ def _validate(s: Scenario) -> None:
             )
         seen.add(intruder.name)
         start = np.asarray(intruder.motion.position(0.0), dtype=float).reshape(2)
+        if not np.abs(start).max() <= MAX_LENGTH:
+            raise ScenarioError(
+                f"must be within {MAX_LENGTH:.0e} m", field=f"intruders[{k}].position",
+                value=start.tolist(),
+            )  # fmt: skip
+        velocity = np.asarray(intruder.motion.velocity(0.0), dtype=float).reshape(2)
+        if not float(np.hypot(*velocity)) <= MAX_SPEED:
+            raise ScenarioError(
+                f"must be at most {MAX_SPEED:.0e} m/s", field=f"intruders[{k}].speed",
+                value=float(np.hypot(*velocity)),
+            )  # fmt: skip
         gap = float(np.hypot(*(start - s.position)))
         if not gap >= s.safety_radius:
             raise ScenarioError(

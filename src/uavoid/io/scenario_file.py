@@ -40,9 +40,12 @@ is required except ``description``, ``display_units``, ``intruders`` and an
 intruder's ``name``), values of the wrong type or unit, and the checks of
 :class:`~uavoid.scenario.Scenario` (non-positive ``dt``, ``max_time``,
 ``speed``, ``max_turn_rate``, ``goal_tolerance`` or ``radius``; ``dt >
-max_time``; unknown ``display_units``; unknown ``motion``; a goal within the
-goal tolerance of the start; an ownship starting inside an intruder's
-protected circle; a goal inside a static intruder's protected circle).
+max_time`` or more than ``MAX_STEPS`` (1e7) steps; a coordinate, ``radius`` or
+``goal_tolerance`` beyond ``MAX_LENGTH`` (1e8 m), or a speed beyond
+``MAX_SPEED`` (1e4 m/s); unknown ``display_units``; unknown ``motion``; a goal
+within the goal tolerance of the start; an ownship starting inside an
+intruder's protected circle; a goal inside a static intruder's protected
+circle).
 
 Content and hashing
 -------------------
