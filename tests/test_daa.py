@@ -205,6 +205,9 @@ GOOD = "own 0 0 0 100 0 0 0\n"
             2,
         ),
         ("name lat lon alt vx vy vz\na 91 0 0 0 0 0\n", "latitude", "lat", 2),
+        # (absurd values: squares overflowed and a number came out)
+        ("name sx sy sz trk gs vs\na 0 0 0 0 1e300 0\n", "beyond 1e\\+04 m/s", "gs", 2),
+        ("name lat lon alt vx vy vz\na 0 0 1e300 0 0 0\n", "beyond 1e\\+08 m", "alt", 2),
         ("name sx SX sy sz vx vy vz\n", "twice", "SX", 1),
     ],
 )

@@ -55,6 +55,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uavoid.errors import DaaFormatError, UnitError
+from uavoid.scenario import MAX_LENGTH, MAX_SPEED
 from uavoid.units import DIMENSIONS, unit_factor
 
 __all__ = [
@@ -333,8 +334,10 @@ def parse_daa(text: str, *, source: str | None = None) -> DaaEncounter:
     DaaFormatError
         For a malformed line, a missing or repeated column, an unknown unit, a
         value that is not a finite number, a negative ground speed, a latitude
-        beyond +-90 deg, times going backwards, an aircraft twice in one step,
-        or a file without data.
+        beyond +-90 deg, a coordinate or altitude beyond
+        :data:`~uavoid.scenario.MAX_LENGTH` or a velocity beyond
+        :data:`~uavoid.scenario.MAX_SPEED`, times going backwards, an aircraft
+        twice in one step, or a file without data.
 
     Examples
     --------
@@ -527,6 +530,24 @@ def parse_daa(text: str, *, source: str | None = None) -> DaaEncounter:
     step = np.cumsum(new_step) - 1
     ownship = np.flatnonzero(new_step).astype(np.intp)
     time = row_time[ownship]
+
+    # (far beyond any aircraft, and far below where a square overflows: uavoid.scenario)
+    for keys, top, unit in (
+        (("sx", "sy", "sz", "alt"), MAX_LENGTH, "m"),
+        (("vx", "vy", "vz", "gs", "vs"), MAX_SPEED, "m/s"),
+    ):
+        for key in keys:
+            if key not in index:
+                continue
+            over = np.flatnonzero(np.abs(col(key)) > top)
+            if over.size:
+                r = int(over[0])
+                raise error(
+                    f"beyond {top:.0e} {unit}",
+                    line=row_lines[r],
+                    column=header[index[key]],
+                    value=rows[r][index[key]],
+                )
 
     # horizontal velocity as course and ground speed
     if "vx" in index:
