@@ -91,6 +91,7 @@ def test_xyz_file(capsys) -> None:
     [
         (["conflicts", "MISSING.daa"], "cannot read"),
         (["conflicts", str(H1), "--dmod", "3 s"], "--dmod = '3 s': unit 's' is not a length"),
+        (["conflicts", str(H1), "--dmod", "1e300"], "--dmod = '1e300': must be at most"),
         (["conflicts", str(H1), "--lookahead=-1s"], "--lookahead"),
         (["conflicts", str(H1), "--lookahead", "soon"], "--lookahead"),
         (["conflicts", str(H1), "--csv", "/nonexistent-dir/x.csv"], "--csv"),

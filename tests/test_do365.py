@@ -108,7 +108,12 @@ def test_bounds(
 
 @pytest.mark.parametrize(
     ("kwargs", "field"),
-    [({"dmod": -1.0}, "dmod"), ({"dmod": np.inf}, "dmod"), ({"lookahead": -1.0}, "lookahead")],
+    [
+        ({"dmod": -1.0}, "dmod"),
+        ({"dmod": np.inf}, "dmod"),
+        ({"dmod": 1e300}, "dmod"),  # (its square overflowed: TAUMOD inf, with a warning)
+        ({"lookahead": -1.0}, "lookahead"),
+    ],
 )
 def test_rejects_bad_parameters(kwargs: dict[str, float], field: str) -> None:
     with pytest.raises(InputError, match=field):

@@ -26,6 +26,7 @@ import numpy as np
 from uavoid.conflict.do365 import horizontal_metrics
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
+from uavoid.scenario import MAX_LENGTH
 from uavoid.units import KT, NMI, parse_quantity
 
 __all__ = ["COLUMNS", "conflict_rows", "format_number", "register", "run", "write_csv"]
@@ -139,16 +140,18 @@ def _write_table(rows: list[list[str]], out: Any) -> None:
         out.write(line(row) + "\n")
 
 
-def _quantity(text: str, kind: str, option: str) -> float:
+def _quantity(text: str, kind: str, option: str, top: float = math.inf) -> float:
     value = parse_quantity(text, kind, field=option)
     if value < 0.0:
         raise InputError("must be >= 0", field=option, value=text)
+    if value > top:
+        raise InputError(f"must be at most {top:.0e} (SI)", field=option, value=text)
     return value
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``uavoid conflicts``; returns the exit status."""
-    dmod = _quantity(args.dmod, "length", "--dmod")
+    dmod = _quantity(args.dmod, "length", "--dmod", MAX_LENGTH)
     lookahead = _quantity(args.lookahead, "time", "--lookahead")
     rows = conflict_rows(args.file, dmod=dmod, lookahead=lookahead)
     if args.csv is None:

@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from uavoid.conflict.cpa import _as_pairs, _scalar, closest_approach
 from uavoid.errors import InputError
+from uavoid.scenario import MAX_LENGTH
 from uavoid.units import NMI
 
 __all__ = [
@@ -52,7 +53,9 @@ LOOKAHEAD = 180.0
 """Lookahead time of the DO-365 DAIDALUS configurations, s."""
 
 
-def _check_nonnegative(value: ArrayLike, field: str, *, finite: bool) -> NDArray:
+def _check_nonnegative(
+    value: ArrayLike, field: str, *, finite: bool, top: float | None = None
+) -> NDArray:
     arr = np.asarray(value, dtype=float)
     ok = arr >= 0.0
     if finite:
@@ -61,6 +64,8 @@ def _check_nonnegative(value: ArrayLike, field: str, *, finite: bool) -> NDArray
         raise InputError(
             "must be finite and >= 0" if finite else "must be >= 0", field=field, value=value
         )
+    if top is not None and not np.all(arr <= top):
+        raise InputError(f"must be at most {top:.0e}", field=field, value=value)
     return arr
 
 
@@ -169,7 +174,7 @@ def taumod(rel_pos: ArrayLike, rel_vel: ArrayLike, dmod: ArrayLike = DMOD_PHASE_
     nan
     """
     s, v = _as_pairs(rel_pos, rel_vel)
-    d = _check_nonnegative(dmod, "dmod", finite=True)
+    d = _check_nonnegative(dmod, "dmod", finite=True, top=MAX_LENGTH)  # (m: d * d)
     sv = s[..., 0] * v[..., 0] + s[..., 1] * v[..., 1]
     ss = s[..., 0] * s[..., 0] + s[..., 1] * s[..., 1]
     closing = sv < 0.0
@@ -235,7 +240,8 @@ def horizontal_metrics(
     Raises
     ------
     InputError
-        For bad shapes, a negative or non-finite ``dmod`` or a negative or NaN
+        For bad shapes, a negative, non-finite or (beyond
+        :data:`~uavoid.scenario.MAX_LENGTH`) absurd ``dmod`` or a negative or NaN
         ``lookahead``.
 
     Examples
@@ -245,7 +251,7 @@ def horizontal_metrics(
     (50.0, 100.0, 4001.25, 49.505)
     """
     s, v = _as_pairs(rel_pos, rel_vel)
-    d = _check_nonnegative(dmod, "dmod", finite=True)
+    d = _check_nonnegative(dmod, "dmod", finite=True, top=MAX_LENGTH)  # (m: d * d)
     horizon = _check_nonnegative(lookahead, "lookahead", finite=False)
     sx, sy, vx, vy = s[..., 0], s[..., 1], v[..., 0], v[..., 1]
     sv = sx * vx + sy * vy
