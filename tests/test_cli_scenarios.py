@@ -35,6 +35,13 @@ def test_show_prints_the_toml(capsys: pytest.CaptureFixture[str]) -> None:
     assert load_scenario_text(out).name == "paper-head-on"
 
 
+def test_show_a_random_suite_encounter(capsys: pytest.CaptureFixture[str]) -> None:
+    # (it has no file: --show was a traceback, FileNotFoundError)
+    assert main(["scenarios", "random-s1-0168", "--show"]) == 0
+    again = load_scenario_text(capsys.readouterr().out)
+    assert again.name == "random-s1-0168" and len(again.intruders) == 3
+
+
 def test_a_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = tmp_path / "mine.toml"
     path.write_text(builtin_path("paper-crossing").read_text().replace('"ft"', '"nmi"', 1))

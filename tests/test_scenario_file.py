@@ -290,3 +290,10 @@ def test_scenario_to_toml_round_trips() -> None:
     for t in (0.0, 50.0, 123.4):
         assert again.traffic.position(t) == pytest.approx(s.traffic.position(t), rel=1e-12)
     assert again.heading == pytest.approx(s.heading, abs=1e-15)
+    # a random-suite encounter (static, straight and cosine-turn intruders; its spec was
+    # written as a file table, and could not be read back)
+    s = load_scenario("random-s1-0168")
+    again = load_scenario_text(scenario_to_toml(s))
+    assert [i.motion.name for i in again.intruders] == ["static", "cosine-turn", "cosine-turn"]
+    for t in (0.0, 50.0, 123.4, 300.0):
+        assert again.traffic.position(t) == pytest.approx(s.traffic.position(t), abs=1e-6)

@@ -121,7 +121,7 @@ def format_summary(scenario: Scenario) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """List the built-ins, or summarise / show one scenario."""
-    from uavoid.io.scenario_file import builtin_ids, load_scenario
+    from uavoid.io.scenario_file import builtin_ids, load_scenario, scenario_to_toml
 
     if args.scenario is None:
         if args.show:
@@ -131,7 +131,10 @@ def run(args: argparse.Namespace) -> int:
         return 0
     scenario = load_scenario(args.scenario)  # reads and checks it, for --show too
     if args.show:
-        sys.stdout.write(Path(scenario.source or args.scenario).read_text(encoding="utf-8"))
+        if scenario.source is None:  # (a random-suite encounter: written from its values)
+            sys.stdout.write(scenario_to_toml(scenario))
+        else:
+            sys.stdout.write(Path(scenario.source).read_text(encoding="utf-8"))
         return 0
     print(format_summary(scenario))
     return 0

@@ -76,6 +76,7 @@ from uavoid.angles import course_to_heading, heading_to_course
 from uavoid.errors import InputError, ScenarioError
 from uavoid.motion.base import MOTION_MODELS, Static, Straight, Turn, motion_from_config
 from uavoid.motion.config import read_config
+from uavoid.motion.cosine import CosineTurn
 from uavoid.scenario import Intruder, Scenario
 from uavoid.units import DEG
 
@@ -565,6 +566,16 @@ def _si_intruder(intruder: Intruder, k: int) -> dict[str, Any]:
         if not straight:
             table["lateral_acceleration"] = -float(model.accel[0])  # file: positive = right
         return table
+    if isinstance(model, CosineTurn):
+        table["motion"] = "cosine-turn"
+        table["position"] = [float(v) for v in model.position0[0]]
+        table["course"] = f"{float(heading_to_course(model.heading0[0])) / DEG!r} deg"
+        table["speed"] = float(model.speed[0])
+        table["amplitude"] = -float(model.amplitude[0])  # file: positive = right
+        table["period"] = float(model.period[0])
+        table["phase"] = float(model.phase[0])
+        return table
+    # (a file's table, kept as the intruder's spec: a table-turn or a track)
     spec = dict(intruder.spec)
     if spec.get("motion") in MOTION_MODELS:
         spec.setdefault("name", intruder.name)
@@ -582,8 +593,8 @@ def scenario_to_toml(scenario: Scenario) -> str:
 
     A scenario read from a file is written from its :attr:`~Scenario.content`
     (the same values, without comments); any other is written in SI from its
-    attributes (intruders must be static, straight or turn, or carry a file
-    table as their ``spec``).
+    attributes (intruders must be static, straight, turn or cosine-turn, or
+    carry a file table as their ``spec``).
 
     Examples
     --------
