@@ -191,6 +191,8 @@ def test_bad_input(suite: list[Any]) -> None:
         run_campaign([], ["goal"])
     with pytest.raises(InputError, match="no guidance law"):
         run_campaign(suite, [])
+    with pytest.raises(InputError, match="expected a list of laws"):  # (not "g", "o"...)
+        run_campaign(suite, "goal")  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("seed", [-1, 1.5, True, "1", None])

@@ -66,6 +66,13 @@ def test_params_are_validated() -> None:
         NearOptimalParams(overturn_deg=90.0)
     with pytest.raises(InputError, match="manoeuvre_tol"):
         NearOptimalParams(manoeuvre_tol=-1e-3)
+    # (a string was numpy's TypeError; 2.5 iterations and compiled="yes" were taken)
+    with pytest.raises(InputError, match="switch_s = 'a': must be a number"):
+        NearOptimal(switch_s="a")
+    with pytest.raises(InputError, match=r"turning_iterations = 2\.5: must be a whole number"):
+        NearOptimalParams(turning_iterations=2.5)  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="compiled = 'yes': must be True or False"):
+        NearOptimalParams(compiled="yes")  # type: ignore[arg-type]
 
 
 def test_many_reversals_keep_the_command_finite() -> None:

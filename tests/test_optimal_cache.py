@@ -180,6 +180,8 @@ def test_method_is_checked():
         solve_optimal(make(east=100), method="magic")
     with pytest.raises(InputError, match="method"):
         solve_optimal(make(east=None), method="exact-static")
+    with pytest.raises(InputError, match="expected a Scenario"):  # (an AttributeError before)
+        solve_optimal("paper-head-on")
 
 
 def test_result_fields_are_json_summary():

@@ -186,6 +186,9 @@ def test_unknown_builtin_or_missing_file() -> None:
         load_scenario("no-such-scenario")
     with pytest.raises(ScenarioError, match="built-in"):
         builtin_path("nope")
+    for bad in (5, None):  # (os.fspath's TypeError before)
+        with pytest.raises(ScenarioError, match="expected a scenario id or a file path"):
+            load_scenario(bad)  # type: ignore[arg-type]
 
 
 def test_random_suite_encounters_load_by_the_name_compare_prints(

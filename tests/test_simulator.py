@@ -312,6 +312,8 @@ def test_record_false_keeps_the_same_metrics() -> None:
         assert _strip(full, e) == _strip(lean, e)
     with pytest.raises(InputError, match="record"):
         lean[0].to_csv("never.csv")
+    with pytest.raises(InputError, match="record = 'no': must be True or False"):
+        simulate(scenarios[0], "goal", record="no")  # type: ignore[arg-type]
 
 
 def test_observation_carries_the_intruders_state() -> None:

@@ -436,6 +436,9 @@ def check_laws(laws: Sequence[str | GuidanceLaw]) -> list[str]:
     """
     from uavoid.guidance import make_law
 
+    if isinstance(laws, str) or isinstance(laws, GuidanceLaw):
+        # (a string is a sequence: "goal" was taken as the laws "g", "o", ...)
+        raise InputError("expected a list of laws: [law]", field="laws", value=laws)
     names = []
     for k, law in enumerate(laws):
         if isinstance(law, str):

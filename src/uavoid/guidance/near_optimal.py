@@ -415,8 +415,16 @@ class NearOptimalParams:
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.type in ("bool", bool):
+                if not isinstance(value, bool | np.bool_):
+                    raise InputError("must be True or False", field=f.name, value=value)
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float | np.number):
+                raise InputError("must be a number", field=f.name, value=value)
             if not np.isfinite(value) or value < 0:
                 raise InputError("must be finite and >= 0", field=f.name, value=value)
+            if f.type in ("int", int) and value != int(value):
+                raise InputError("must be a whole number", field=f.name, value=value)
         if self.horizon_s <= 0:
             raise InputError("must be positive", field="horizon_s", value=self.horizon_s)
         if self.reversal_growth < 1:

@@ -207,6 +207,10 @@ def load_scenario(path_or_id: str | os.PathLike[str]) -> Scenario:
     >>> round(s.speed / 0.3048, 9), len(s.intruders), s.intruders[0].motion.name
     (337.0, 1, 'straight')
     """
+    if not isinstance(path_or_id, str | os.PathLike):
+        raise ScenarioError(
+            "expected a scenario id or a file path", field="scenario", value=path_or_id
+        )
     if isinstance(path_or_id, str) and _builtin_id(path_or_id) is not None:
         path = builtin_path(path_or_id)
     elif isinstance(path_or_id, str) and (suite_id := _SUITE_ID.fullmatch(path_or_id)):

@@ -541,6 +541,10 @@ def solve_optimal(
     >>> r.method, r.verified, round(r.optimal_time_s, 3)
     ('exact-static', True, 50.658)
     """
+    from uavoid.scenario import Scenario  # (not at the top: a cycle of imports)
+
+    if not isinstance(scenario, Scenario):
+        raise InputError("expected a Scenario", field="scenario", value=type(scenario).__name__)
     if method not in METHODS:
         raise InputError(f"must be one of {', '.join(METHODS)}", field="method", value=method)
     settings = settings or NumericalSettings()

@@ -146,6 +146,8 @@ def simulate(
             field="law",
             value=type(law).__name__,
         )
+    if not isinstance(record, bool | np.bool_):
+        raise InputError("must be True or False", field="record", value=record)
     step = _common_dt(items, dt)
     if max_time is None:
         limits = np.array([s.max_time for s in items])
