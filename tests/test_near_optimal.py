@@ -352,6 +352,30 @@ def test_a_turn_rate_limit_beyond_half_a_circle_per_step(rate: float, compiled: 
     assert res.turn_rate_sign_changes[0] <= 1
 
 
+@pytest.mark.parametrize("compiled", [True, False])
+@pytest.mark.parametrize("dt", [1.0, 2.0])
+@pytest.mark.parametrize("name", ["random-s7-0000", "random-s7-0001"])
+def test_a_coarse_step_keeps_separation(name: str, dt: float, compiled: bool) -> None:
+    # a static obstacle's tangent flown at 1 s steps: the turn onto its arc came a step
+    # late and cut 4 to 8 m inside Rp (the riding buffer was a fixed 1.9 m); the buffer
+    # is now at least step_buffer_ratio (V dt)^2 / Rp
+    s = replace(load_scenario(name), dt=dt, max_time=300.0)
+    res = simulate(s, NearOptimal(compiled=compiled), record=False)
+    assert res.arrived[0]
+    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
+    before = simulate(s, NearOptimal(step_buffer_ratio=0.0, compiled=compiled), record=False)
+    assert before.min_separation_m[0] < s.safety_radius - 1 * FT
+
+
+def test_the_step_buffer_leaves_the_paper_step_alone() -> None:
+    # at 0.1 s the step's term (0.12 m at 337 ft/s and Rp = 6000 ft) is below buffer_m
+    s = load_scenario("paper-static-multi")
+    a = simulate(s, NearOptimal(), record=False)
+    b = simulate(s, NearOptimal(step_buffer_ratio=0.0), record=False)
+    assert a.arrival_time_s[0] == b.arrival_time_s[0]
+    assert a.min_separation_m[0] == b.min_separation_m[0]
+
+
 @pytest.mark.parametrize("left", [True, False])
 def test_goal_inside_the_turn_circle_is_reached(left: bool) -> None:
     # a goal abeam at half the turn radius lies inside the circle of the turn toward it:

@@ -44,6 +44,7 @@ AVAILABLE = importlib.util.find_spec("numba") is not None
 _HELPERS = (
     "_wrap", "_saturate", "_sinc", "_hmd", "_cone_edge", "_straight_clear",
     "_goal_inside", "_goal_target", "_fill_floor", "_bookkeep", "_held", "band_rate",
+    "riding_buffer",
 )  # fmt: skip
 _compiled: Callable[..., bool] | None = None
 
@@ -226,6 +227,15 @@ def _goal_inside(
     return ox * ox + oy * oy < radius * radius
 
 
+def riding_buffer(buffer_m: float, step_ratio: float, v: float, dt: float, rp: float) -> float:
+    """The riding radius's fixed buffer: ``buffer_m``, or the step's lag if larger.
+
+    (``max(buffer_m, step_ratio (V dt)^2 / Rp)``, as ``NearOptimal.command`` takes it.)
+    """
+    step = v * dt
+    return max(buffer_m, step_ratio * step * step / rp)
+
+
 def band_rate(c: float, dt: float) -> float:
     """The turn rate the deadbands are fractions of: ``C``, at most half a circle per step.
 
@@ -325,6 +335,7 @@ def clear_step(
     history: Any,
     buffer_ratio: float,
     buffer_m: float,
+    step_buffer_ratio: float,
     horizon_s: float,
     min_horizon_s: float,
     deadband: float,
@@ -381,7 +392,9 @@ def clear_step(
         psi = heading[e]
         v = speed[e]
         c = cmax[e]
-        ride = rp[e] * (1.0 + buffer_ratio) + buffer_m
+        ride = rp[e] * (1.0 + buffer_ratio) + riding_buffer(
+            buffer_m, step_buffer_ratio, v, dt, rp[e]
+        )
         hold = 0.5 * (rp[e] + ride)
         # (the goal bearing being flown, plan 0, stays clear down to commit_ratio Rp)
         _fill_floor(e, px, py, ipos, commit_ratio * rp[e] if plan_k[e] == 0 else hold, floor)
@@ -465,7 +478,7 @@ def _warm_up(step: Callable[..., bool]) -> None:
     e, m = 1, 1
     f, b = np.zeros, np.ones
     state = (f((e, m)), f((e, m)), f((e, m), dtype=bool), f((e, m, 4)))
-    params = (0.0, 0.0, 1.0, 1.0, 0.0, 1.0)
+    params = (0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 1.0)
     work = (f(e), f(e, dtype=bool), f(e, dtype=np.int8), f(e), f(m))
     plan = (f(e, dtype=np.int64), f(e), f(e, dtype=np.int8), f(e), f((e, m, 4)))
     signs = (0.0, 1.0, 1.0, f(e, dtype=np.int8), f(e, dtype=np.int8), f(e))

@@ -820,9 +820,10 @@ def track_step(
     ``floor`` (E, M) work arrays; ``u``, ``out_side``, ``conflict`` (E,) the command.
     """
     (dt, buffer_ratio, buffer_m, man_buffer, commit_ratio, horizon_s, min_horizon_s,
-     replan_s, deadband, reverse_deadband, decay, trust_s, turn_horizon, edge_tol) = (
+     replan_s, deadband, reverse_deadband, decay, trust_s, turn_horizon, edge_tol,
+     step_buffer_ratio) = (
         prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7], prm[8], prm[9],
-        prm[10], prm[11], prm[12], prm[13],
+        prm[10], prm[11], prm[12], prm[13], prm[14],
     )  # fmt: skip
     n_e, n_m = acc.shape
     work = _turn.work()
@@ -840,7 +841,9 @@ def track_step(
         psi = heading[e]
         v = speed[e]
         c = cmax[e]
-        base = rp[e] * (1.0 + buffer_ratio) + buffer_m
+        base = rp[e] * (1.0 + buffer_ratio) + _kernel.riding_buffer(
+            buffer_m, step_buffer_ratio, v, dt, rp[e]
+        )
         for m in range(n_m):
             ride[e, m] = base + (man_buffer * rp[e] if manoeuvring[e, m] else 0.0)
         tx = goal[e, 0] - px

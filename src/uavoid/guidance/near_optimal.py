@@ -230,6 +230,12 @@ class NearOptimalParams:
         The law rides the circle of radius ``Rp * (1 + buffer_ratio) + buffer_m``
         (defaults 0.05 % and 1 m: about 1.9 m for Rp = 6000 ft), which absorbs
         the discretisation of the step so the true separation stays >= Rp.
+    step_buffer_ratio : float
+        ``buffer_m`` is raised to ``step_buffer_ratio (V dt)^2 / Rp`` where that is
+        larger (2; 0 turns it off): at a coarse step the turn onto an arc comes a
+        step late and cuts inside (at dt = 1 s, 8 m without it). Below ``buffer_m``
+        at the paper's step (0.12 m at 0.1 s), so that step flies as before. The
+        value is measured (``benchmarks/step_size.py``), not derived.
     switch_ratio, switch_s : float
         The other side must be faster by ``switch_ratio`` of the time to goal
         plus ``switch_s`` seconds before the law switches sides (1 %, 2 s).
@@ -411,6 +417,7 @@ class NearOptimalParams:
     reverse_deadband: float = 0.01
     slow_pass_ratio: float = 0.25
     overturn_deg: float = 40.0
+    step_buffer_ratio: float = 2.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -529,7 +536,13 @@ class NearOptimal:
             done = self._track_step(obs, r)
             if done is not None:
                 return done
-        ride = (obs.safety_radius * (1.0 + prm.buffer_ratio) + prm.buffer_m)[:, None] + np.where(
+        # (the fixed buffer, or the lag of a step's turn onto an arc if larger: a coarse
+        # step cut inside, 7.9 m at dt = 1 s, benchmarks/step_size.py)
+        step_m = speed * obs.dt
+        buffer = np.maximum(
+            prm.buffer_m, prm.step_buffer_ratio * step_m * step_m / obs.safety_radius
+        )
+        ride = (obs.safety_radius * (1.0 + prm.buffer_ratio) + buffer)[:, None] + np.where(
             self._manoeuvring, prm.manoeuvre_buffer_ratio * obs.safety_radius[:, None], 0.0
         )  # (E, M)
         dist = np.sqrt(np.einsum("emi,emi->em", r, r))
@@ -805,7 +818,8 @@ class NearOptimal:
             obs.intruder_acceleration, obs.intruder_mask, obs.active, float(obs.dt), fresh,
             prm.manoeuvre_tol, prm.weave_tol, self._acc, self._acc_seen, self._manoeuvring,
             self._history,
-            prm.buffer_ratio, prm.buffer_m, prm.horizon_s, prm.min_horizon_s, prm.deadband,
+            prm.buffer_ratio, prm.buffer_m, prm.step_buffer_ratio, prm.horizon_s,
+            prm.min_horizon_s, prm.deadband,
             prm.replan_s, w.u, w.tracked, w.side, w.target, w.floor,
             self._plan_k, self._plan_age, self._side, self._target, self._edges,
             prm.reverse_deadband, prm.commit_ratio, self._decay(obs.dt), self._last_turn,
@@ -1176,7 +1190,7 @@ class NearOptimal:
             obs.dt, prm.buffer_ratio, prm.buffer_m, prm.manoeuvre_buffer_ratio, prm.commit_ratio,
             prm.horizon_s, prm.min_horizon_s, prm.replan_s, prm.deadband, prm.reverse_deadband,
             self._decay(obs.dt), min(prm.manoeuvre_turn_s, prm.turn_horizon_s),
-            prm.turn_horizon_s, _EDGE_TOL_M,
+            prm.turn_horizon_s, _EDGE_TOL_M, prm.step_buffer_ratio,
         ])  # fmt: skip
         state = (
             self._acc, self._manoeuvring, self._man_fast, *self._wave, self._plan_k,
