@@ -5,12 +5,13 @@ Every encounter of a random suite (50, seed 7, by default) is flown by
 suite's own, the paper's), up to 300 s. For each step it prints how many
 arrive, the losses of separation (least separation below Rp - 1 ft), the
 least separation in Rp and in metres below Rp, and the sign changes of u
-(median, max). The law's riding buffer (``buffer_ratio``, ``buffer_m``) is a
-fixed length, chosen for steps of about 0.1 s; this shows what a coarser step
-costs. Nothing is asserted or tuned. Threads of the numeric libraries are
-pinned to 1.
+(median, max). The law's riding buffer grows with a coarse step
+(``step_buffer_ratio``); ``--step-buffer-ratio 0`` flies it with the fixed
+buffer alone, as before 2026-12-18. Nothing is asserted or tuned. Threads of
+the numeric libraries are pinned to 1.
 
     .venv/bin/python benchmarks/step_size.py [--n 50] [--seed 7] [--dts 0.1,0.5,1,2]
+        [--step-buffer-ratio 2]
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ from dataclasses import replace  # noqa: E402
 import numpy as np  # noqa: E402
 
 from uavoid import __version__  # noqa: E402
+from uavoid.errors import InputError  # noqa: E402
+from uavoid.guidance.near_optimal import NearOptimal  # noqa: E402
 from uavoid.sim import simulate  # noqa: E402
 from uavoid.suite import random_suite  # noqa: E402
 from uavoid.units import FT  # noqa: E402
@@ -38,6 +41,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--n", type=int, default=50, help="encounters (default 50)")
     parser.add_argument("--seed", type=int, default=7, help="suite seed (default 7)")
     parser.add_argument("--dts", default="0.1,0.5,1,2", help="steps, s (default 0.1,0.5,1,2)")
+    parser.add_argument(
+        "--step-buffer-ratio", type=float, default=None, help="the law's (default: its own)"
+    )
     args = parser.parse_args(argv)
     try:
         dts = [float(x) for x in args.dts.split(",")]
@@ -45,6 +51,13 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--dts: expected numbers separated by commas, got {args.dts!r}")
     if args.n < 1 or args.seed < 0 or not all(0.0 < d <= 300.0 for d in dts):
         parser.error("--n must be at least 1, --seed at least 0, every step in (0, 300] s")
+    try:
+        extra = (
+            {} if args.step_buffer_ratio is None else {"step_buffer_ratio": args.step_buffer_ratio}
+        )
+        NearOptimal(**extra)
+    except InputError as err:
+        parser.error(str(err))
     suite = random_suite(args.n, seed=args.seed)
     rp = suite[0].safety_radius
     print(f"near-optimal at coarser steps (uavoid {__version__}; random suite seed {args.seed},"
@@ -54,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     for dt in dts:
         items = [replace(s, dt=dt, max_time=300.0) for s in suite]
         t0 = time.perf_counter()
-        res = simulate(items, "near-optimal", record=False)
+        res = simulate(items, NearOptimal(**extra), record=False)
         wall = time.perf_counter() - t0
         sep = res.min_separation_m
         least = float(np.min(sep))
