@@ -12,7 +12,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from uavoid import __version__
 from uavoid.errors import InputError, UavoidError
@@ -33,6 +34,22 @@ def name_list(text: str, field: str) -> list[str]:
     if not items or any(not x for x in items):
         raise InputError("expected a comma-separated list of names", field=field, value=text)
     return items
+
+
+def write_output(path: str | Path, option: str, write: Callable[[Path], object]) -> None:
+    """Call ``write(Path(path))``, the writing of an output file named by ``option``.
+
+    Raises
+    ------
+    InputError
+        Naming ``option`` and the path, when the file cannot be written (a
+        directory there, no permission).
+    """
+    try:
+        write(Path(path))
+    except OSError as err:
+        message = f"cannot write: {err.strerror or err}"
+        raise InputError(message, field=option, value=str(path)) from None
 
 
 class _Parser(argparse.ArgumentParser):

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from uavoid.cli import write_output
 from uavoid.conflict.do365 import horizontal_metrics
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
@@ -159,13 +160,12 @@ def run(args: argparse.Namespace) -> int:
     elif args.csv == "-":
         write_csv(rows, sys.stdout)
     else:
-        try:
-            with open(args.csv, "w", encoding="utf-8", newline="\n") as out:
+
+        def to_file(path: Path) -> None:
+            with open(path, "w", encoding="utf-8", newline="\n") as out:
                 write_csv(rows, out)
-        except OSError as err:
-            raise InputError(
-                f"cannot write: {err.strerror or err}", field="--csv", value=args.csv
-            ) from None
+
+        write_output(args.csv, "--csv", to_file)
         print(f"wrote {len(rows)} rows to {args.csv}")
     return 0
 

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from uavoid.errors import InputError
+from uavoid.cli import write_output
 
 __all__ = ["register", "run"]
 
@@ -104,20 +104,13 @@ def run(args: argparse.Namespace) -> int:
         if args.json == "-":
             sys.stdout.write(text)
         else:
-            _write(Path(args.json), text)
+            write_output(args.json, "--json", lambda p: p.write_text(text, encoding="utf-8"))
     if args.plot:
         if not result.verified:
             sys.stderr.write("uavoid optimal: no solution to plot\n")
         else:
             _plot(scenario, result, Path(args.plot))
     return 0 if result.verified else 1
-
-
-def _write(path: Path, text: str) -> None:
-    try:
-        path.write_text(text, encoding="utf-8")
-    except OSError as err:
-        raise InputError(f"cannot write: {err.strerror}", field="--json", value=str(path)) from None
 
 
 def _plot(scenario: Any, result: Any, path: Path) -> None:

@@ -13,10 +13,10 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from uavoid.cli import write_output
 from uavoid.errors import InputError
 from uavoid.units import DEG, parse_quantity, to_unit
 
@@ -106,15 +106,6 @@ def _out(path: str | None, option: str) -> Path | None:
     return p
 
 
-def _write(path: Path, option: str, write: Callable[[Path], object]) -> None:
-    try:
-        write(path)
-    except OSError as err:
-        raise InputError(
-            f"cannot write: {err.strerror or err}", field=option, value=str(path)
-        ) from None
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``uavoid run``; returns the exit status."""
     from uavoid.guidance import make_law
@@ -149,9 +140,10 @@ def run(args: argparse.Namespace) -> int:
                          dt=result.dt))  # fmt: skip
 
     if outs["json"] is not None:
-        _write(outs["json"], "--json", lambda p: p.write_text(json.dumps(metrics, indent=2) + "\n"))
+        text = json.dumps(metrics, indent=2) + "\n"
+        write_output(outs["json"], "--json", lambda p: p.write_text(text))
     if outs["csv"] is not None:
-        _write(outs["csv"], "--csv", lambda p: result.to_csv(p, length_unit=unit))
+        write_output(outs["csv"], "--csv", lambda p: result.to_csv(p, length_unit=unit))
     if outs["plot"] is not None or outs["animate"] is not None:
         trace = Trace.from_result(result, label=args.law)
         names = [i.name for i in scenario.intruders]
