@@ -17,9 +17,9 @@ from uavoid.errors import InputError, UavoidError
 from uavoid.guidance.base import SIDE_LEFT, Command, Observation
 from uavoid.io.scenario_file import builtin_ids, load_scenario
 from uavoid.motion import CosineTurn, Static, Straight, Turn
-from uavoid.scenario import Intruder, Scenario
+from uavoid.scenario import MAX_STEPS, Intruder, Scenario
 from uavoid.sim import METRIC_KEYS, BatchResult, simulate
-from uavoid.sim.simulator import MAX_STEPS, _arc, _closest_to_goal, _inside_fraction, _Traffic
+from uavoid.sim.simulator import _arc, _closest_to_goal, _inside_fraction, _Traffic
 from uavoid.units import FT
 
 

@@ -152,6 +152,19 @@ def _point(value: Any, name: str) -> NDArray[np.float64]:
     return arr
 
 
+def step_problem(dt: float, max_time: float) -> str | None:
+    """What is wrong with a step ``dt`` over ``max_time`` (longer, or over ``MAX_STEPS`` steps).
+
+    None where nothing is. (The scenario's check, and :func:`uavoid.sim.simulate`'s of
+    an override.)
+    """
+    if dt > max_time:
+        return f"must not exceed max_time = {max_time:.6g} s"
+    if max_time / dt > MAX_STEPS:
+        return f"max_time / dt = {max_time / dt:.3g} steps, more than {MAX_STEPS:,}"
+    return None
+
+
 def _validate(s: Scenario) -> None:
     """Check a scenario and normalise its attributes (floats, read-only (2,) arrays, tuple)."""
     put = object.__setattr__
@@ -181,16 +194,9 @@ def _validate(s: Scenario) -> None:
             raise ScenarioError(
                 f"must be at most {top:.0e} {unit}", field=name, value=getattr(s, name)
             )
-    if s.dt > s.max_time:
-        raise ScenarioError(
-            f"must not exceed max_time = {s.max_time:.6g} s", field="dt", value=s.dt
-        )
-    if s.max_time / s.dt > MAX_STEPS:
-        raise ScenarioError(
-            f"max_time / dt = {s.max_time / s.dt:.3g} steps, more than {MAX_STEPS:,}",
-            field="dt",
-            value=s.dt,
-        )
+    problem = step_problem(s.dt, s.max_time)
+    if problem is not None:
+        raise ScenarioError(problem, field="dt", value=s.dt)
     heading = float(s.heading)
     if not math.isfinite(heading):
         raise ScenarioError("must be finite", field="heading", value=s.heading)

@@ -64,7 +64,7 @@ from uavoid.angles import wrap_pi
 from uavoid.errors import InputError, UavoidError
 from uavoid.guidance.base import Command, GuidanceLaw, Observation, make_law
 from uavoid.motion.base import MotionModel, Static, Straight, Turn
-from uavoid.scenario import MAX_STEPS, Scenario
+from uavoid.scenario import Scenario, step_problem
 from uavoid.sim.result import BatchResult
 
 __all__ = ["simulate"]
@@ -153,14 +153,10 @@ def simulate(
         limits = np.array([s.max_time for s in items])
     else:
         limits = np.full(len(items), _positive(max_time, "max_time"))
-    if step > limits.min():
-        raise InputError(f"must not exceed max_time = {limits.min():.6g} s", field="dt", value=dt)
-    if limits.max() / step > MAX_STEPS:
-        raise InputError(
-            f"max_time / dt = {limits.max() / step:.3g} steps, more than {MAX_STEPS:,}",
-            field="dt",
-            value=step,
-        )
+    for limit in (float(limits.min()), float(limits.max())):
+        problem = step_problem(step, limit)
+        if problem is not None:
+            raise InputError(problem, field="dt", value=step)
     return _Run(items, law_obj, step, limits, record).run()
 
 
