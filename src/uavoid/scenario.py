@@ -223,12 +223,8 @@ def _validate(s: Scenario) -> None:
                 "two intruders have this name", field=f"intruders[{k}].name", value=intruder.name
             )
         seen.add(intruder.name)
-        start = np.asarray(intruder.motion.position(0.0), dtype=float).reshape(2)
-        if not np.abs(start).max() <= MAX_LENGTH:
-            raise ScenarioError(
-                f"must be within {MAX_LENGTH:.0e} m", field=f"intruders[{k}].position",
-                value=start.tolist(),
-            )  # fmt: skip
+        # (finite and within MAX_LENGTH, as the ownship's points)
+        start = _point(np.reshape(intruder.motion.position(0.0), 2), f"intruders[{k}].position")
         velocity = np.asarray(intruder.motion.velocity(0.0), dtype=float).reshape(2)
         if not float(np.hypot(*velocity)) <= MAX_SPEED:
             raise ScenarioError(
