@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from uavoid.errors import InputError, UavoidError
+from uavoid.errors import InputError, UavoidError, is_whole
 from uavoid.guidance.base import GuidanceLaw
 from uavoid.scenario import Scenario
 from uavoid.sim.result import encounter_step_median_us
@@ -542,7 +542,7 @@ def _fly_all(
 
 def _workers(jobs: Any) -> int:
     """Worker processes for ``jobs`` (0: one per CPU); raises InputError naming ``jobs``."""
-    if isinstance(jobs, bool) or not isinstance(jobs, int | np.integer) or jobs < 0:
+    if not is_whole(jobs, 0):
         raise InputError(
             "must be a whole number of worker processes (0: one per CPU)", field="jobs", value=jobs
         )

@@ -16,7 +16,24 @@ __all__ = [
     "ScenarioError",
     "UavoidError",
     "UnitError",
+    "is_whole",
 ]
+
+
+def is_whole(value: Any, minimum: int) -> bool:
+    """Whether ``value`` is an integer (Python or numpy, not a bool) of at least ``minimum``.
+
+    The test the validators of counts, seeds and sizes share; each raises its own
+    :class:`InputError`.
+
+    >>> is_whole(3, 1), is_whole(True, 0), is_whole(2.0, 0), is_whole(-1, 0)
+    (True, False, False, False)
+    """
+    import numpy as np
+
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        return False
+    return bool(value >= minimum)
 
 
 class UavoidError(Exception):

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from uavoid.angles import heading_to_course
-from uavoid.errors import InputError
+from uavoid.errors import InputError, is_whole
 from uavoid.motion import CosineTurn, Static, Straight, Track, Turn
 from uavoid.motion.base import MotionModel, as_values
 from uavoid.scenario import Intruder, Scenario
@@ -165,7 +165,7 @@ def random_suite(n: int, *, seed: int, params: SuiteParams | None = None) -> lis
     """
     if n < 1:
         raise InputError("must be at least 1", field="n", value=n)
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+    if not is_whole(seed, 0):
         raise InputError("must be an integer >= 0", field="seed", value=seed)
     prm = params or SuiteParams()
     rng = np.random.default_rng(seed)

@@ -78,7 +78,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uavoid.angles import wrap_pi
-from uavoid.errors import InputError, NoSolutionError, UavoidError
+from uavoid.errors import InputError, NoSolutionError, UavoidError, is_whole
 from uavoid.motion.base import Composite, MotionModel, Static, Straight, Turn
 
 if TYPE_CHECKING:
@@ -235,7 +235,7 @@ class NumericalSettings:
             value = getattr(self, name)
             if value is None and name == "nodes":
                 continue
-            if not isinstance(value, int | np.integer) or isinstance(value, bool) or value < 1:
+            if not is_whole(value, 1):
                 raise InputError("must be a positive integer", field=name, value=value)
         if self.min_nodes > self.max_nodes:
             raise InputError(
