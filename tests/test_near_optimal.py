@@ -281,6 +281,22 @@ def test_recovery_does_not_alternate_between_near_ties() -> None:
     assert not np.any(np.diff(flips) <= 5)
 
 
+@pytest.mark.parametrize("name", ["random-s2-0156", "random-s4-0000"])
+def test_no_predicted_loss_of_separation_is_flown(name: str) -> None:
+    # both solvable (their optima are verified), both lost separation: with no feasible
+    # candidate the law flew the best edge while it was predicted to keep 0.98 Rp
+    # (random-s2-0156: 0.922 Rp), and took such an edge back out of a recovery
+    # (random-s4-0000: at 98 s, predicted 0.9815 Rp, passed at 0.9814 Rp). Now the edge
+    # must keep Rp, and only a feasible candidate ends a recovery
+    s = load_scenario(name)
+    res = simulate(s, "near-optimal", record=False)
+    assert res.arrived[0]
+    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
+    if name == "random-s2-0156":  # (the threshold is what keeps this one)
+        old = simulate(s, NearOptimal(recovery_ratio=0.98), record=False)
+        assert old.min_separation_m[0] < 0.93 * s.safety_radius
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("compiled", [True, False])
 def test_a_slowly_overtaking_intruder_is_let_pass(compiled: bool) -> None:

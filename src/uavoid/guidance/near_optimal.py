@@ -289,8 +289,13 @@ class NearOptimalParams:
         Span over which a recovery heading's least distance is judged, s (60).
     recovery_ratio : float
         With no feasible heading, the edge keeping the largest least distance is
-        still flown while that distance is at least this fraction of Rp (0.98);
-        below it, or inside Rp, the fan recovery takes over.
+        still flown while that distance is at least this fraction of Rp (1: a
+        predicted loss of separation is never flown on purpose); below it, or
+        inside Rp, the fan recovery takes over, and once in recovery only a
+        feasible candidate ends it (an edge that grazes Rp does not, so the two
+        are not taken in turn). Was 0.98 before 2026-12-18: the law then flew
+        edges it predicted to come within 2 % of Rp, and lost separation so on
+        held-out seeds (``docs/near-optimal.md``, "The recovery threshold").
     recovery_hold : float
         The recovery keeps the heading it (or the plan) last aimed at while that
         heading's least distance is within this fraction of Rp of the best one's, or at
@@ -400,7 +405,7 @@ class NearOptimalParams:
     manoeuvre_turn_s: float = 5.0
     manoeuvre_fast_ratio: float = 1.02
     recovery_horizon_s: float = 60.0
-    recovery_ratio: float = 0.98
+    recovery_ratio: float = 1.0
     recovery_hold: float = 0.02
     leg_ratio: float = 0.9
     replan_s: float = 1.0
@@ -1672,6 +1677,9 @@ class NearOptimal:
         least = np.where(valid & is_edge, least, -np.inf)
         fallback = np.argmax(least, axis=1)
         near = ~found & (least[idx, fallback] >= prm.recovery_ratio * obs.safety_radius[rows])
+        # (not out of a recovery: an edge that grazes Rp, taken back the step it clears
+        # and dropped the next, turned u both ways within half a second, random-s2-0156)
+        near &= plan_k != -1
         best = np.where(near, fallback, best)
         lost = inside | (~found & ~near)
         target = cand[idx, best]
