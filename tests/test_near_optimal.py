@@ -322,6 +322,22 @@ def test_a_slowly_overtaking_intruder_is_let_pass(compiled: bool) -> None:
 
 
 @pytest.mark.slow
+def test_a_turning_intruder_is_not_ridden_round_its_turn() -> None:
+    # random-s3-0179: from 240 s the law rode the edge of a steadily turning intruder,
+    # 0.21 V slower along it, round that intruder's turn, with the goal always behind
+    # it, and had not arrived at 600 s. The headings beyond a slowly passed edge, as
+    # for a straight intruder, let it go: it arrives in 253 s, two sign changes of u
+    s = load_scenario("random-s3-0179")
+    res = simulate(s, "near-optimal", record=False)
+    assert res.arrived[0]
+    assert res.arrival_time_s[0] < 260.0
+    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
+    assert res.turn_rate_sign_changes[0] <= 2
+    off = simulate(s, NearOptimal(overturn_deg=0.0), record=False)
+    assert not off.arrived[0]
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("compiled", [True, False])
 @pytest.mark.parametrize("name", ["random-s1-0045", "random-s1-0174"])
 def test_an_edge_swinging_as_it_is_passed_does_not_turn_back(name: str, compiled: bool) -> None:

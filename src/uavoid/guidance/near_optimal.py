@@ -369,10 +369,12 @@ class NearOptimalParams:
         goal bearing is not a reversal of the turn. A larger correction that way still
         goes out at once, so the heading lags by at most this fraction of ``C dt``.
     slow_pass_ratio : float
-        An edge of a straight intruder along which the relative speed is below this
+        An edge of a straight intruder (or of a steadily turning one, neither
+        manoeuvring nor weaving) along which the relative speed is below this
         fraction of V (0.25) is passed only slowly: an intruder flying about the
         ownship's way at about its speed, followed nearly in formation for minutes
-        (random-s2-0097, overtaken at 0.08 V, rode such an edge until the run ended).
+        (random-s2-0097, overtaken at 0.08 V, rode such an edge until the run ended;
+        random-s3-0179 rode a turning one's round its turn).
         Where the best candidate is such an edge (or a heading beyond one is being
         flown) the plan is made again with two more candidates per slow edge, the
         headings ``overturn_deg`` either side of it that are within 90 degrees of the
@@ -1396,7 +1398,13 @@ class NearOptimal:
             c_b, v_b = cand[:, base], v_own[:, base]
             rel = v_b - speed[:, None, None] * np.stack([np.cos(c_b), np.sin(c_b)], -1)
             slow = np.sum(rel * rel, axis=-1) < (prm.slow_pass_ratio * speed[:, None]) ** 2
-            slow &= valid[:, base] & straight_edge[:, base]
+            # (and of a steadily turning one, neither manoeuvring nor weaving: ridden round
+            # its turn, random-s3-0179 circled with it from 240 s to 600 s)
+            a_b = acc[idx[:, None], owner[:, base]]
+            m_b = self._manoeuvring[rows][idx[:, None], owner[:, base]]
+            w_b = wave.omega[idx[:, None], owner[:, base]]
+            steady_b = (a_b != 0.0) & ~m_b & (w_b == 0.0)
+            slow &= valid[:, base] & (straight_edge[:, base] | steady_b)
             slow &= np.sum(v_b * v_b, axis=-1) > _MIN_SPEED**2
         else:
             slow = np.zeros((n, base.size), dtype=bool)
@@ -1714,8 +1722,10 @@ class NearOptimal:
             nxt[sel] = 0.0
             best[sel] = -1
         side = np.where(best > 0, side_k[idx, np.maximum(best, 0)], 0).astype(np.int8)
-        on_slow = (best >= 1) & (best < k_hold)
-        on_slow &= slow[idx, np.clip(best - 1, 0, base.size - 1)] if base.size else False
+        # (the held heading stands in for the committed edge, and is as slowly passed)
+        b_e = np.where(best == k_hold, plan_e, best)
+        on_slow = (best >= 1) & (best <= k_hold) & (b_e < k_hold)
+        on_slow &= slow[idx, np.clip(b_e - 1, 0, base.size - 1)] if base.size else False
         best = np.where(best == k_hold, plan_k, best)
         return target, nxt, best, side, on_slow
 
