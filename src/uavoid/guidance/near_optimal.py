@@ -293,9 +293,10 @@ class NearOptimalParams:
         predicted loss of separation is never flown on purpose); below it, or
         inside Rp, the fan recovery takes over, and once in recovery only a
         feasible candidate ends it (an edge that grazes Rp does not, so the two
-        are not taken in turn). Was 0.98 before 2026-12-18: the law then flew
-        edges it predicted to come within 2 % of Rp, and lost separation so on
-        held-out seeds (``docs/near-optimal.md``, "The recovery threshold").
+        are not taken in turn). It was 0.98 until 2026-12-18: the law then flew
+        edges it predicted to come up to 2 % of Rp inside it, and so lost
+        separation on held-out seeds (``docs/near-optimal.md``, "The recovery
+        threshold").
     recovery_hold : float
         The recovery keeps the heading it (or the plan) last aimed at while that
         heading's least distance is within this fraction of Rp of the best one's, or at
