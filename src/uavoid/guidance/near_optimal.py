@@ -1400,12 +1400,11 @@ class NearOptimal:
             rel = v_b - speed[:, None, None] * np.stack([np.cos(c_b), np.sin(c_b)], -1)
             slow = np.sum(rel * rel, axis=-1) < (prm.slow_pass_ratio * speed[:, None]) ** 2
             # (and of a steadily turning one, neither manoeuvring nor weaving: ridden round
-            # its turn, random-s3-0179 circled with it from 240 s to 600 s)
-            a_b = acc[idx[:, None], owner[:, base]]
+            # its turn, random-s3-0179 circled with it from 240 s to 600 s; an edge that
+            # is not a straight one's is a turning one's)
             m_b = self._manoeuvring[rows][idx[:, None], owner[:, base]]
             w_b = wave.omega[idx[:, None], owner[:, base]]
-            steady_b = (a_b != 0.0) & ~m_b & (w_b == 0.0)
-            slow &= valid[:, base] & (straight_edge[:, base] | steady_b)
+            slow &= valid[:, base] & (straight_edge[:, base] | (~m_b & (w_b == 0.0)))
             slow &= np.sum(v_b * v_b, axis=-1) > _MIN_SPEED**2
         else:
             slow = np.zeros((n, base.size), dtype=bool)
