@@ -226,10 +226,11 @@ def _validate(s: Scenario) -> None:
         # (finite and within MAX_LENGTH, as the ownship's points)
         start = _point(np.reshape(intruder.motion.position(0.0), 2), f"intruders[{k}].position")
         velocity = np.asarray(intruder.motion.velocity(0.0), dtype=float).reshape(2)
-        if not float(np.hypot(*velocity)) <= MAX_SPEED:
+        start_speed = float(np.hypot(*velocity))
+        if not start_speed <= MAX_SPEED:
             raise ScenarioError(
                 f"must be at most {MAX_SPEED:.0e} m/s", field=f"intruders[{k}].speed",
-                value=float(np.hypot(*velocity)),
+                value=start_speed,
             )  # fmt: skip
         gap = float(np.hypot(*(start - s.position)))
         if not gap >= s.safety_radius:
