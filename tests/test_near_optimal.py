@@ -66,6 +66,9 @@ def test_params_are_validated() -> None:
         NearOptimalParams(overturn_deg=90.0)
     with pytest.raises(InputError, match="manoeuvre_tol"):
         NearOptimalParams(manoeuvre_tol=-1e-3)
+    for bad in (80.0, 190.0):
+        with pytest.raises(InputError, match="half_turn_hold_deg"):
+            NearOptimalParams(half_turn_hold_deg=bad)
     # (a string was numpy's TypeError; 2.5 iterations and compiled="yes" were taken)
     with pytest.raises(InputError, match="switch_s = 'a': must be a number"):
         NearOptimal(switch_s="a")
@@ -319,6 +322,27 @@ def test_a_slowly_overtaking_intruder_is_let_pass(compiled: bool) -> None:
         s, NearOptimal(overturn_deg=0.0, compiled=compiled), record=False, max_time=300.0
     )
     assert not off.arrived[0]
+
+
+@pytest.mark.slow
+def test_a_half_turn_fixed_point_changing_way_round_is_not_followed() -> None:
+    # random-s5-0120, a turning and a static intruder: from 89 s the static one's edge,
+    # about half a circle away, was found at 5.4 degrees from a heading of 115.35 and
+    # at -70.8 from 114.77 (its fixed point heading -> turn -> edge changes way round
+    # as the heading moves), so u went +-C on alternate steps, 130 sign changes. The
+    # last target holds while it is clear (half_turn_hold_deg): 4. (It still does not
+    # arrive: it rides the turning intruder's circle round its turn, a known failure.)
+    s = load_scenario("random-s5-0120")
+    res = simulate(s, "near-optimal", record=False)
+    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
+    assert res.turn_rate_sign_changes[0] <= 4
+    off = simulate(s, NearOptimal(half_turn_hold_deg=180.0), record=False)
+    assert off.turn_rate_sign_changes[0] > 100
+    # and a swing of a turning intruder's edge against the turn, to less than that far,
+    # is followed (random-s1-0143 turns at 38.3 s; held, it arrived 40 s late)
+    s = load_scenario("random-s1-0143")
+    res = simulate(s, "near-optimal", record=False)
+    assert res.arrival_time_s[0] < 200.0
 
 
 @pytest.mark.slow

@@ -71,6 +71,7 @@ _FAN = 24  # headings tried by the recovery
 _MIN_SPEED = _kernel.MIN_SPEED  # m/s: slower intruders are taken as static
 _ARC_SAMPLES = 12  # intervals of a turn checked against the intruders
 _EDGE_TOL_M = 0.05  # a turning intruder's refined edge clears the riding radius by at most this
+_JUMP = math.radians(45.0)  # a committed edge's target moving more in a step has jumped
 # s after a moving intruder's closest approach at which leaving its edge for the goal is tried
 _LEAVE_GRID = np.array([0.0, 1, 2, 4, 7, 10, 15, 20, 30, 45, 60, 90, 120, 180, 240, 360])
 
@@ -346,6 +347,14 @@ class NearOptimalParams:
         largest acceleration sensed (1e-3), and the samples are not constant to
         within that (their spread exceeds it): a noisy or non-sinusoidal manoeuvre,
         or one that holds its turn, keeps the constant-turn prediction.
+    half_turn_hold_deg : float
+        A committed edge whose target jumps in one step (by more than 45 degrees) to
+        a heading more than this many degrees away and the other way round from the
+        turn being made is not followed, where the last target is clear of every
+        intruder: the last target holds (150). Such a jump is the fixed point
+        heading -> turn -> edge of a turn of about half a circle changing way round
+        as the heading moves, and followed, it turned u at +-C on alternate steps
+        (random-s5-0120: 130 sign changes from 89 s). 180 turns it off.
     deep_margin : float
         A candidate whose leg to the goal cuts deeper than half of ``leg_ratio`` Rp into
         another intruder is dropped while some feasible one's does not; the committed
@@ -417,6 +426,7 @@ class NearOptimalParams:
     commit_ratio: float = 1.0
     formation_ratio: float = 1.01
     deep_margin: float = 0.02
+    half_turn_hold_deg: float = 150.0
     weave_lag_s: float = 1.5
     weave_tol: float = 1e-3
     compiled: bool = True
@@ -444,6 +454,11 @@ class NearOptimalParams:
             raise InputError("must be positive", field="horizon_s", value=self.horizon_s)
         if self.reversal_growth < 1:
             raise InputError("must be >= 1", field="reversal_growth", value=self.reversal_growth)
+        if not 90 <= self.half_turn_hold_deg <= 180:
+            raise InputError(
+                "must be in [90, 180] (deg)", field="half_turn_hold_deg",
+                value=self.half_turn_hold_deg,
+            )  # fmt: skip
         if self.overturn_deg >= 90:
             raise InputError("must be < 90 (deg)", field="overturn_deg", value=self.overturn_deg)
 
@@ -1564,6 +1579,7 @@ class NearOptimal:
         floor_k = np.where(mine[..., None], relaxed[:, None, :], floor[:, None, :])
         clear = (dmin >= floor_k) | ~mask[:, None, :]
         feasible = valid & clear.all(axis=2)
+        hold_clear = feasible[:, k_hold].copy()  # (the held heading on its own, for below)
         feasible[:, 0] = False  # the caller found the goal bearing blocked
         # then the leg to the goal from where the edge is left, against every intruder
         # but the edge's own (whose rounding the time estimate already counts): a
@@ -1721,6 +1737,20 @@ class NearOptimal:
             target[sel] = heads[np.arange(sel.size), keep]
             nxt[sel] = 0.0
             best[sel] = -1
+        # the committed edge's target jumping to about half a circle away, against the
+        # turn being made: the fixed point of a turn of about half a circle changing way
+        # round as the heading moves (see half_turn_hold_deg); the last target holds
+        far = math.radians(prm.half_turn_hold_deg)
+        if far < np.pi:
+            prev = self._target[rows]
+            seen = np.isfinite(prev)
+            flip = (best == plan_k) & (plan_k > 0) & seen & hold_clear
+            flip &= np.abs(_wrap(target - np.where(seen, prev, target))) > _JUMP
+            to_target = _wrap(target - psi)
+            flip &= (np.abs(to_target) > far) & (np.sign(to_target) * self._last_turn[rows] < 0)
+            if flip.any():
+                target = np.where(flip, prev, target)
+                nxt = np.where(flip, 0.0, nxt)
         side = np.where(best > 0, side_k[idx, np.maximum(best, 0)], 0).astype(np.int8)
         # (the held heading stands in for the committed edge, and is as slowly passed)
         b_e = np.where(best == k_hold, plan_e, best)
