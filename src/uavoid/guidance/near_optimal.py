@@ -350,11 +350,12 @@ class NearOptimalParams:
     half_turn_hold_deg : float
         A committed edge whose target jumps in one step (by more than 45 degrees) to
         a heading more than this many degrees away and the other way round from the
-        turn being made is not followed, where the last target is clear of every
-        intruder: the last target holds (150). Such a jump is the fixed point
-        heading -> turn -> edge of a turn of about half a circle changing way round
-        as the heading moves, and followed, it turned u at +-C on alternate steps
-        (random-s5-0120: 130 sign changes from 89 s). 180 turns it off.
+        turn being made is lost for that step, where the last target is clear of
+        every intruder: the last target (the held heading) then stands in for it
+        among the candidates, as for any lost edge (150). Such a jump is the fixed
+        point heading -> turn -> edge of a turn of about half a circle changing way
+        round as the heading moves, and followed, it turned u at +-C on alternate
+        steps (random-s5-0120: 130 sign changes from 89 s). 180 turns it off.
     deep_margin : float
         A candidate whose leg to the goal cuts deeper than half of ``leg_ratio`` Rp into
         another intruder is dropped while some feasible one's does not; the committed
@@ -1579,8 +1580,21 @@ class NearOptimal:
         floor_k = np.where(mine[..., None], relaxed[:, None, :], floor[:, None, :])
         clear = (dmin >= floor_k) | ~mask[:, None, :]
         feasible = valid & clear.all(axis=2)
-        hold_clear = feasible[:, k_hold].copy()  # (the held heading on its own, for below)
         feasible[:, 0] = False  # the caller found the goal bearing blocked
+        # the committed edge's target jumping to about half a circle away, against the
+        # turn being made: the fixed point of a turn of about half a circle changing way
+        # round as the heading moves (see half_turn_hold_deg). That edge is lost for the
+        # step, and the held heading (where it is clear) stands in for it, as for any
+        # other lost edge, among the other candidates
+        far = math.radians(prm.half_turn_hold_deg)
+        if far < np.pi:
+            jumped = hold_ok & (plan_k < k) & feasible[:, k_hold]
+            c_plan = cand[idx, np.minimum(plan_k, k - 1)]
+            to_plan = _wrap(c_plan - psi)
+            jumped &= np.abs(_wrap(c_plan - held)) > _JUMP
+            jumped &= np.abs(to_plan) > far
+            jumped &= np.sign(to_plan) * self._last_turn[rows] < 0
+            feasible[idx[jumped], plan_k[jumped]] = False
         # then the leg to the goal from where the edge is left, against every intruder
         # but the edge's own (whose rounding the time estimate already counts): a
         # heading that leads into a second intruder's path is taken only if none is clear.
@@ -1737,20 +1751,6 @@ class NearOptimal:
             target[sel] = heads[np.arange(sel.size), keep]
             nxt[sel] = 0.0
             best[sel] = -1
-        # the committed edge's target jumping to about half a circle away, against the
-        # turn being made: the fixed point of a turn of about half a circle changing way
-        # round as the heading moves (see half_turn_hold_deg); the last target holds
-        far = math.radians(prm.half_turn_hold_deg)
-        if far < np.pi:
-            prev = self._target[rows]
-            seen = np.isfinite(prev)
-            flip = (best == plan_k) & (plan_k > 0) & seen & hold_clear
-            flip &= np.abs(_wrap(target - np.where(seen, prev, target))) > _JUMP
-            to_target = _wrap(target - psi)
-            flip &= (np.abs(to_target) > far) & (np.sign(to_target) * self._last_turn[rows] < 0)
-            if flip.any():
-                target = np.where(flip, prev, target)
-                nxt = np.where(flip, 0.0, nxt)
         side = np.where(best > 0, side_k[idx, np.maximum(best, 0)], 0).astype(np.int8)
         # (the held heading stands in for the committed edge, and is as slowly passed)
         b_e = np.where(best == k_hold, plan_e, best)
