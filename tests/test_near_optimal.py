@@ -329,9 +329,10 @@ def test_a_half_turn_fixed_point_changing_way_round_is_not_followed() -> None:
     # random-s5-0120, a turning and a static intruder: from 89 s the static one's edge,
     # about half a circle away, was found at 5.4 degrees from a heading of 115.35 and
     # at -70.8 from 114.77 (its fixed point heading -> turn -> edge changes way round
-    # as the heading moves), so u went +-C on alternate steps, 130 sign changes. The
-    # last target holds while it is clear (half_turn_hold_deg): 4. (It still does not
-    # arrive: it rides the turning intruder's circle round its turn, a known failure.)
+    # as the heading moves), so u went +-C on alternate steps, 130 sign changes. Such
+    # a jumped edge is lost for the step and the last target, where clear, stands in
+    # for it (half_turn_hold_deg): 4. (It still does not arrive: it rides the turning
+    # intruder's circle round its turn, a known failure.)
     s = load_scenario("random-s5-0120")
     res = simulate(s, "near-optimal", record=False)
     assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
