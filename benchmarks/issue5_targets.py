@@ -10,7 +10,9 @@ default), for the laws ``near-optimal`` and ``paper``:
     with static and straight intruders only, median over those with a turning
     or cosine-turn intruder (a solvable encounter whose run did not arrive
     makes the worst infinite);
-(c) sign changes of u per encounter: median and max;
+(c) sign changes of u per encounter: median and max (and, with no target, the
+    median and largest total variation of u, which shows a ripple of u that
+    never changes sign);
 (d) decision time: the median time of one guidance decision for a single
     encounter with 1 intruder (paper-crossing) and with 10 (a 10-intruder
     random encounter), and the law's throughput in encounter-steps per second
@@ -163,6 +165,10 @@ def _report_campaign(title: str, res: CampaignResult) -> None:
         _row("(c) sign changes of u, median", _fmt(sc["median"], ".0f"), "sign_changes_median",
              sc["median"])  # fmt: skip
         _row("(c) sign changes of u, max", _fmt(sc["max"], ".0f"), "sign_changes_max", sc["max"])
+        # (no target: u's total variation shows the ripple that the sign count does not)
+        tv = np.degrees(res.turn_rate_total_variation[res.rows_of(law)])
+        print(f"    {'    total variation of u, median / max':<44} "
+              f"{np.median(tv):.0f} / {np.max(tv):,.0f} deg/s (no target)")  # fmt: skip
 
 
 def _ten_intruders(seed: int) -> Any:
