@@ -347,6 +347,21 @@ def test_a_half_turn_fixed_point_changing_way_round_is_not_followed() -> None:
 
 
 @pytest.mark.slow
+def test_a_half_turn_is_flown_the_way_round_it_was_judged() -> None:
+    # random-s1-0168 at 59.7 s: the plan took a static obstacle's far edge, 180.3
+    # degrees round, judged clear turning left (the short way). The target's change over
+    # the step, fed forward, carried the aim past the half circle, and the tracker
+    # turned right at C, the way the plan had found blocked, then back (212.5 s)
+    s = load_scenario("random-s1-0168")
+    res = simulate(s, "near-optimal").single()
+    k = int(np.argmin(np.abs(res.t - 59.7)))
+    assert res.u[k] > 0.0
+    assert res.arrived
+    assert res.arrival_time_s < 205.0
+    assert res.min_separation_m >= s.safety_radius - 1 * FT
+
+
+@pytest.mark.slow
 def test_a_turning_intruder_is_not_ridden_round_its_turn() -> None:
     # random-s3-0179: from 240 s the law rode the edge of a steadily turning intruder,
     # 0.21 V slower along it, round that intruder's turn, with the goal always behind

@@ -685,6 +685,14 @@ class NearOptimal:
             ok = ((d_s[:, 0, :] >= floor[rows]) | ~mask[rows]).all(axis=1)
             target2[rows[ok]] = psi[rows[ok]]
         u = _wrap(target2 - psi) / obs.dt
+        # the turn goes the way round the plan judged it: about half a circle away, the
+        # target's change over the step (fed forward) can carry it past the half circle,
+        # and the tracker then turned the other way, the way the plan had found blocked
+        # (random-s1-0168 at 59.7 s, toward a static obstacle's far edge 180.3 degrees
+        # round: judged clear turning left, flown turning right, into the obstacle's path)
+        ahead = _wrap(target - psi)
+        flip = (best != 0) & (np.abs(ahead) > 0.5 * np.pi) & (u * ahead < 0.0)
+        u = np.where(flip, (ahead + nxt_shift) / obs.dt, u)
         # (the bands are fractions of C, but of no more than half a circle per step: a
         # larger C turns no further in a step, and a band of a fraction of it zeroed every
         # command, so that at C = 1e4 rad/s the ownship never turned back to its goal)
