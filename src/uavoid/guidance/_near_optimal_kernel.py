@@ -408,6 +408,8 @@ def clear_step(
         )
         if plan_k[e] == 0:  # every other check keeps halfway to the riding radius
             _fill_floor(e, px, py, ipos, hold, floor)
+        edge = 0.0
+        shift = 0.0
         if not clear:
             # between full plans, the committed edge of a straight or static intruder is
             # only tracked (NearOptimal._track); it must still exist, be (nearly) reached
@@ -440,7 +442,8 @@ def clear_step(
                 continue
             # the edge's rate of turn: where it will be seen from after one step
             edge2, _ = _cone_edge(rx + wx * dt, ry + wy * dt, vx, vy, v, ride, which)
-            target2 = edge + _wrap(edge2 - edge)
+            shift = _wrap(edge2 - edge)
+            target2 = edge + shift
             tracked[e] = True
             tgt[e] = edge  # (the law's state changes below, once every encounter is done)
         elif active[e] and abs(_wrap(chi_g - psi)) > c * dt:
@@ -453,6 +456,10 @@ def clear_step(
             )  # fmt: skip
             tracked[e] = False
         uu = _wrap(target2 - psi) / dt
+        if tracked[e]:  # (the way round the plan judged it, as NearOptimal.command)
+            ahead = _wrap(edge - psi)
+            if abs(ahead) > 0.5 * np.pi and uu * ahead < 0.0:
+                uu = (ahead + shift) / dt
         if abs(uu) < deadband * band_rate(c, dt):
             uu = 0.0
         u[e] = _saturate(uu, c)
