@@ -44,7 +44,7 @@ AVAILABLE = importlib.util.find_spec("numba") is not None
 _HELPERS = (
     "_wrap", "_saturate", "_sinc", "_hmd", "_cone_edge", "_straight_clear",
     "_goal_inside", "_goal_target", "_fill_floor", "_bookkeep", "_held", "band_rate",
-    "riding_buffer",
+    "riding_buffer", "judged_way",
 )  # fmt: skip
 _compiled: Callable[..., bool] | None = None
 
@@ -242,6 +242,20 @@ def band_rate(c: float, dt: float) -> float:
     (``min(C, pi / dt)``, as ``NearOptimal.command`` takes it.)
     """
     return min(c, math.pi / dt)
+
+
+def judged_way(uu: float, aim: float, psi: float, shift: float, dt: float) -> float:
+    """The command ``uu`` toward ``aim``, turned the way round the plan judged the turn.
+
+    About half a circle away, the aim's change over the step (``shift``, fed forward)
+    can carry ``aim + shift`` past the half circle, so ``uu`` turns the other way; the
+    shift is then added to the judged (short-way) turn instead, as
+    ``NearOptimal.command`` does.
+    """
+    to_aim = _wrap(aim - psi)
+    if abs(to_aim) > 0.5 * np.pi and uu * to_aim < 0.0:
+        return (to_aim + shift) / dt
+    return uu
 
 
 def _bookkeep(
@@ -456,10 +470,8 @@ def clear_step(
             )  # fmt: skip
             tracked[e] = False
         uu = _wrap(target2 - psi) / dt
-        if tracked[e]:  # (the way round the plan judged it, as NearOptimal.command)
-            ahead = _wrap(edge - psi)
-            if abs(ahead) > 0.5 * np.pi and uu * ahead < 0.0:
-                uu = (ahead + shift) / dt
+        if tracked[e]:
+            uu = judged_way(uu, edge, psi, shift, dt)
         if abs(uu) < deadband * band_rate(c, dt):
             uu = 0.0
         u[e] = _saturate(uu, c)

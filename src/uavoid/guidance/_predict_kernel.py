@@ -919,10 +919,8 @@ def track_step(
         else:
             target2 = aim + shift
         uu = _kernel._wrap(target2 - psi) / dt
-        if best[e] != 0:  # (the way round the plan judged it, as NearOptimal.command)
-            to_aim = _kernel._wrap(aim - psi)
-            if abs(to_aim) > 0.5 * np.pi and uu * to_aim < 0.0:
-                uu = (to_aim + shift) / dt
+        if best[e] != 0:
+            uu = _kernel.judged_way(uu, aim, psi, shift, dt)
         if abs(uu) < deadband * _kernel.band_rate(c, dt):
             uu = 0.0
         u[e] = _kernel._saturate(uu, c)
