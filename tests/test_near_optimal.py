@@ -66,6 +66,8 @@ def test_params_are_validated() -> None:
         NearOptimalParams(overturn_deg=90.0)
     with pytest.raises(InputError, match="manoeuvre_tol"):
         NearOptimalParams(manoeuvre_tol=-1e-3)
+    with pytest.raises(InputError, match="rollout_dt_s"):
+        NearOptimalParams(rollout_dt_s=-0.1)
     for bad in (80.0, 190.0):
         with pytest.raises(InputError, match="half_turn_hold_deg"):
             NearOptimalParams(half_turn_hold_deg=bad)
@@ -295,8 +297,10 @@ def test_no_predicted_loss_of_separation_is_flown(name: str) -> None:
     res = simulate(s, "near-optimal", record=False)
     assert res.arrived[0]
     assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
-    if name == "random-s2-0156":  # (the threshold is what keeps this one)
-        old = simulate(s, NearOptimal(recovery_ratio=0.98), record=False)
+    if name == "random-s2-0156":  # (the threshold is what kept this one)
+        # (without the rollouts: since 2026-12-24 they refuse a reversal early on, the
+        # flight no longer goes there, and it keeps 1.011 Rp with the old threshold too)
+        old = simulate(s, NearOptimal(recovery_ratio=0.98, rollout_dt_s=0.0), record=False)
         assert old.min_separation_m[0] < 0.93 * s.safety_radius
 
 
@@ -325,19 +329,45 @@ def test_a_slowly_overtaking_intruder_is_let_pass(compiled: bool) -> None:
 
 
 @pytest.mark.slow
+def test_a_reversal_is_flown_forward_before_it_is_made() -> None:
+    # random-s1-0161 (a turning intruder and two weaving ones): the plan, costing each
+    # candidate round its own intruder, reversed its side on time alone and arrived at
+    # 228.0 s with 5 sign changes of u. Each such reversal is now flown forward both
+    # ways first (the rollouts), and one that arrives later is refused: 202.5 s, 4
+    s = load_scenario("random-s1-0161")
+    law = NearOptimal()
+    res = simulate(s, law, record=False)
+    assert law.rollouts > 0
+    assert res.arrived[0]
+    assert res.arrival_time_s[0] < 205.0
+    assert res.turn_rate_sign_changes[0] <= 4
+    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
+    off = NearOptimal(rollout_dt_s=0.0)
+    old = simulate(s, off, record=False)
+    assert off.rollouts == 0
+    assert old.arrival_time_s[0] > 225.0
+    assert old.turn_rate_sign_changes[0] >= 5
+
+
+@pytest.mark.slow
 def test_a_half_turn_fixed_point_changing_way_round_is_not_followed() -> None:
     # random-s5-0120, a turning and a static intruder: from 89 s the static one's edge,
     # about half a circle away, was found at 5.4 degrees from a heading of 115.35 and
     # at -70.8 from 114.77 (its fixed point heading -> turn -> edge changes way round
     # as the heading moves), so u went +-C on alternate steps, 130 sign changes. Such
     # a jumped edge is lost for the step and the last target, where clear, stands in
-    # for it (half_turn_hold_deg): 4. (It still does not arrive: it rides the turning
-    # intruder's circle round its turn, a known failure.)
+    # for it (half_turn_hold_deg): 4, but it did not arrive, riding the turning
+    # intruder's circle round its turn. Since 2026-12-24 the rollouts of a reversal
+    # refuse the reversal that led there: it arrives at 258.7 s, 3 sign changes (with
+    # the hold off as well). The flip itself is shown with the rollouts off
     s = load_scenario("random-s5-0120")
     res = simulate(s, "near-optimal", record=False)
     assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
     assert res.turn_rate_sign_changes[0] <= 4
-    off = simulate(s, NearOptimal(half_turn_hold_deg=180.0), record=False)
+    assert res.arrived[0]
+    held = simulate(s, NearOptimal(rollout_dt_s=0.0), record=False)
+    assert held.turn_rate_sign_changes[0] <= 4
+    off = simulate(s, NearOptimal(half_turn_hold_deg=180.0, rollout_dt_s=0.0), record=False)
     assert off.turn_rate_sign_changes[0] > 100
     # and a swing of a turning intruder's edge against the turn, to less than that far,
     # is followed (random-s1-0143 turns at 38.3 s; held, it arrived 40 s late)
@@ -367,13 +397,15 @@ def test_a_turning_intruder_is_not_ridden_round_its_turn() -> None:
     # 0.21 V slower along it, round that intruder's turn, with the goal always behind
     # it, and had not arrived at 600 s. The headings beyond a slowly passed edge, as
     # for a straight intruder, let it go: it arrives in 253 s, two sign changes of u
+    # (without them, and without the rollouts of a reversal, it still rides round; with
+    # the rollouts alone it arrives at 316 s)
     s = load_scenario("random-s3-0179")
     res = simulate(s, "near-optimal", record=False)
     assert res.arrived[0]
     assert res.arrival_time_s[0] < 260.0
     assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
     assert res.turn_rate_sign_changes[0] <= 2
-    off = simulate(s, NearOptimal(overturn_deg=0.0), record=False)
+    off = simulate(s, NearOptimal(overturn_deg=0.0, rollout_dt_s=0.0), record=False)
     assert not off.arrived[0]
 
 

@@ -22,7 +22,9 @@ the faster tangent. What changes (see ``docs/near-optimal.md``):
   target is a candidate that stands in for it while it is lost for a step.
   Each reversal (a change of plan that turns the other way) makes the margin for
   the next switch ``reversal_growth`` times larger, forgotten over
-  ``reversal_decay_s``.
+  ``reversal_decay_s``. A reversal on time alone is first flown forward both
+  ways (the law itself, against its own predictions: a rollout) and refused
+  where keeping the side arrives ``rollout_margin_s`` sooner.
 * Heading tracking is dead-beat with feed-forward of the target's rate of turn,
   ``u = wrap(c - psi) / dt + dc/dt``, saturated at ``C``: it reaches a tangent
   without overshoot and then rides it (a static circle at ``V / R``); a command
@@ -39,7 +41,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
@@ -396,6 +398,29 @@ class NearOptimalParams:
     overturn_deg : float
         How far beyond a slowly passed edge those headings are, degrees, in [0, 90)
         (40). 0 turns them off.
+    rollout_dt_s : float
+        A full plan that would reverse the side committed for the conflict on time
+        alone (the committed side still has a feasible candidate) first flies both
+        choices forward: the law itself, from where the ownship is, with the other
+        side banned for the current conflict, against its own predictions of every
+        intruder (its turn or weave kept for the whole rollout, a fast manoeuvring
+        one's short trust), in steps of this many seconds or of the guidance step,
+        whichever is longer (0.1 s: at the guidance step, a rollout against steady
+        intruders is the flight itself). The reversal is refused where keeping the
+        side arrives at least ``rollout_margin_s`` sooner. 0 turns this off.
+    rollout_margin_s : float
+        How much sooner (s) the rollout keeping the committed side must arrive for
+        the reversal to be refused (1 s). Within that of each other (both
+        arriving), the one that makes fewer sign changes of u is flown, and the
+        plan's own choice where they make as many.
+    rollout_hold_s : float
+        A refused reversal stays refused, without new rollouts, this long (20 s),
+        unless the committed side loses its last feasible candidate.
+    rollout_horizon_s : float
+        Longest rollout, s (600): each is flown to the goal or to three times the
+        straight-line time to it plus 60 s, whichever is shorter. One that does not
+        arrive, or that comes within 0.999 Rp of a predicted intruder (at its steps'
+        ends), counts as never arriving.
     compiled : bool
         Take the steps on which every encounter's goal bearing is clear, or its
         committed edge is only tracked, in compiled code, where numba is installed
@@ -437,6 +462,10 @@ class NearOptimalParams:
     slow_pass_ratio: float = 0.25
     overturn_deg: float = 40.0
     step_buffer_ratio: float = 2.0
+    rollout_dt_s: float = 0.1
+    rollout_margin_s: float = 1.0
+    rollout_hold_s: float = 20.0
+    rollout_horizon_s: float = 600.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -480,7 +509,11 @@ class NearOptimal:
         Encounter-steps since the last ``reset`` that needed a full plan (the
         candidates' costing and checks); the others were clear or only tracked.
     full_plan_time_s : float
-        Wall time spent in those plans (included in the law's step times).
+        Wall time spent in those plans (included in the law's step times), the
+        rollouts they flew included.
+    rollouts : int
+        Rollouts flown since the last ``reset`` (two for each reversal put to
+        the test; see ``rollout_dt_s``).
     """
 
     name: ClassVar[str]
@@ -510,6 +543,7 @@ class NearOptimal:
             self._least, self._ahead, self._refine, self._track_k, self._step_k = kernels
             weave_kernels = _weave_kernel.compiled()
             self._fit = None if weave_kernels is None else weave_kernels[2]
+        self._in_rollout = False  # a law flown inside another's rollout rolls out nothing
         self.reset(0)
 
     def reset(self, n_encounters: int) -> None:
@@ -530,6 +564,9 @@ class NearOptimal:
         self._reversals = np.zeros(n_encounters)  # reversals, forgotten over reversal_decay_s
         self._last_turn = np.zeros(n_encounters, dtype=np.int8)  # sign of the last u != 0
         self.full_plans = 0
+        self.rollouts = 0
+        self._refused_until = np.full(n_encounters, -np.inf)  # a refused reversal holds
+        self._banned = np.zeros(n_encounters, dtype=np.int8)  # (a rollout's law) side barred
         self.full_plan_time_s = 0.0
 
     def command(self, obs: Observation) -> Command:
@@ -1707,9 +1744,17 @@ class NearOptimal:
         grow = prm.reversal_growth ** np.minimum(self._reversals[rows], 50.0)[:, None]
         cost = np.where(penalty, est * (1.0 + prm.switch_ratio * grow) + prm.switch_s * grow, est)
         cost = np.where(feasible, cost, np.inf)
+        if self._in_rollout:
+            # (a rollout's law: the banned side's candidates only where no other is feasible)
+            ban = self._banned[rows][:, None]
+            barred = np.where((ban != 0) & (side_k == ban), np.inf, cost)
+            open_k = np.asarray(np.isfinite(barred).any(axis=1), dtype=bool)
+            cost = np.where(open_k[:, None], barred, cost)
         best = np.argmin(cost, axis=1)
         idx = np.arange(n)
         found = np.isfinite(cost[idx, best])
+        if not self._in_rollout and prm.rollout_dt_s > 0.0:
+            best = self._arbitrate(obs, rows, best, cost, side_k, found)
 
         # recovery: inside a protected circle, or no feasible heading: of a fan of
         # headings (and the candidates), the one whose manoeuvre keeps the largest least
@@ -1766,6 +1811,150 @@ class NearOptimal:
         on_slow &= slow[idx, np.clip(b_e - 1, 0, base.size - 1)] if base.size else False
         best = np.where(best == k_hold, plan_k, best)
         return target, nxt, best, side, on_slow
+
+    def _arbitrate(
+        self,
+        obs: Observation,
+        rows: NDArray[np.int64],
+        best: NDArray[np.int64],
+        cost: FloatArray,
+        side_k: NDArray[np.int8],
+        found: NDArray[np.bool_],
+    ) -> NDArray[np.int64]:
+        """The plan's choice, unless it reverses the committed side and a rollout refuses.
+
+        A reversal on time alone (the committed side still has a feasible
+        candidate) is flown forward both ways (:meth:`_rollouts`); where keeping the
+        side arrives ``rollout_margin_s`` sooner, or within that of the reversal
+        with fewer sign changes of u, the committed side's best candidate is taken
+        instead, and the reversal stays refused for ``rollout_hold_s``.
+        """
+        prm = self.params
+        idx = np.arange(rows.size)
+        committed = self._side[rows].astype(np.int64)
+        reverse = found & (committed != 0) & (side_k[idx, best] == -committed)
+        kept = np.where(side_k == committed[:, None], cost, np.inf)
+        keep_best = np.argmin(kept, axis=1)
+        reverse &= np.isfinite(kept[idx, keep_best])
+        held = reverse & (self._refused_until[rows] > obs.t)
+        best = np.where(held, keep_best, best)
+        ask = np.flatnonzero(reverse & ~held)
+        if ask.size:
+            g = rows[ask]
+            side = committed[ask]
+            times, flips = self._rollouts(
+                obs, np.concatenate([g, g]), np.concatenate([-side, side]).astype(np.int8)
+            )
+            t_keep, t_reverse = times[: ask.size], times[ask.size :]
+            n_keep, n_reverse = flips[: ask.size], flips[ask.size :]
+            margin = prm.rollout_margin_s
+            keep = t_keep < t_reverse - margin
+            # (a near tie, both arriving: the flight that turns u round fewer times; the
+            # plan's own choice where they make as many)
+            tie = ~keep & ~(t_reverse < t_keep - margin) & np.isfinite(t_keep + t_reverse)
+            keep |= tie & (n_keep < n_reverse)
+            best[ask[keep]] = keep_best[ask[keep]]
+            self._refused_until[g[keep]] = obs.t + prm.rollout_hold_s
+        return best
+
+    def _rollouts(
+        self, obs: Observation, rows: NDArray[np.int64], banned: NDArray[np.int8]
+    ) -> tuple[FloatArray, NDArray[np.int64]]:
+        """Time to the goal from now of this law flown from ``rows`` with a side banned.
+
+        A law with these parameters (rolling out nothing itself) is flown, one
+        row per rollout, in steps of ``rollout_dt_s`` against this law's
+        predictions of every intruder (:meth:`_predict` from now, the lateral
+        acceleration from the predicted velocity's rate of turn), with the side
+        ``banned`` (+1 left, -1 right of the goal bearing) barred until the
+        rollout's law first has no side again (the current conflict is past).
+        inf where it does not reach the goal within its span or comes within
+        0.999 Rp of a predicted intruder; and the sign changes of u each makes,
+        counted as the simulator counts them (from this law's last turn).
+        """
+        prm = self.params
+        g = rows.size
+        self.rollouts += g
+        dt = max(obs.dt, prm.rollout_dt_s)
+        p = obs.position[rows].copy()
+        psi = obs.heading[rows].copy()
+        speed, cmax = obs.speed[rows], obs.max_turn_rate[rows]
+        goal, rp = obs.goal[rows], obs.safety_radius[rows]
+        mask = obs.intruder_mask[rows]
+        dist_goal = np.sqrt(np.sum((goal - p) ** 2, axis=-1))
+        span = np.minimum(prm.rollout_horizon_s, 3.0 * dist_goal / speed + 60.0)
+        # the predictions, relative to where the ownship is now
+        p0 = obs.position[rows]
+        r0 = obs.intruder_position[rows] - p0[:, None, :]
+        v0 = obs.intruder_velocity[rows]
+        acc0, man0, wave0 = self._acc[rows], self._man_fast[rows], self._wave.take(rows)
+        # (the world flown against: each intruder keeps its turn or weave for the whole
+        # rollout, as it does in fact, not only over the plan's turn_horizon_s: an
+        # intruder predicted straight after 120 s left a side free that its turn, in
+        # fact kept, made slow, random-s3-0179)
+        world = NearOptimal(
+            replace(prm, turn_horizon_s=max(prm.turn_horizon_s, float(span.max()) + dt))
+        )
+        law = NearOptimal(prm)
+        law._in_rollout = True
+        law.reset(g)
+        law._banned[:] = banned
+        had_side = np.zeros(g, dtype=bool)
+        active = np.ones(g, dtype=bool)
+        arrival = np.full(g, np.inf)
+        # (and the sign changes of u it makes, counted as the simulator counts them, from
+        # the last turn made)
+        last = self._last_turn[rows].astype(np.int8)
+        flips = np.zeros(g, dtype=np.int64)
+        h = 1e-3  # (s: the predicted velocity's rate of turn, by a forward difference)
+        lag = np.array([0.0, h, dt])
+        for k in range(math.ceil(float(span.max()) / dt)):
+            tk = k * dt
+            pos, vel = world._predict(
+                r0, v0, acc0, man0, np.broadcast_to(tk + lag, (g, 3)), wave0
+            )  # (g, 3, M, 2)
+            turn = _wrap(
+                np.arctan2(vel[:, 1, :, 1], vel[:, 1, :, 0])
+                - np.arctan2(vel[:, 0, :, 1], vel[:, 0, :, 0])
+            )
+            v_now = np.sqrt(np.sum(vel[:, 0] ** 2, axis=-1))
+            ob = Observation(
+                t=float(obs.t + tk), dt=dt, position=p, heading=psi, speed=speed,
+                max_turn_rate=cmax, goal=goal, safety_radius=rp,
+                intruder_position=pos[:, 0] + p0[:, None, :],
+                intruder_velocity=np.ascontiguousarray(vel[:, 0]),
+                intruder_acceleration=np.where(v_now > _MIN_SPEED, turn / h * v_now, 0.0),
+                intruder_mask=mask, active=active.copy(),
+            )  # fmt: skip
+            u = np.where(active, law.command(ob).turn_rate, 0.0)
+            sign = np.where(np.abs(u) <= 1e-9 * cmax, 0, np.sign(u)).astype(np.int8)
+            flips += (sign != 0) & (last != 0) & (sign != last)
+            last = np.where(sign != 0, sign, last)
+            has_side = law._side != 0
+            law._banned[had_side & ~has_side] = 0  # (the conflict is past)
+            had_side |= has_side
+            half = 0.5 * u * dt
+            chord = speed * dt * np.sinc(half / np.pi)
+            step = chord[:, None] * np.stack([np.cos(psi + half), np.sin(psi + half)], -1)
+            p_end = p + step
+            psi = psi + u * dt
+            gap = pos[:, 2] + p0[:, None, :] - p_end[:, None, :]
+            near = np.sqrt(np.sum(gap * gap, axis=-1))
+            # (0.999 Rp: the rollout's coarser step cuts a little inside the circles it rides)
+            active &= ~(np.where(mask, near, np.inf).min(axis=1) < 0.999 * rp)
+            # (the goal reached within the step: passed within half the step, or 30 m)
+            to_goal = goal - p
+            length = np.maximum(speed * dt * np.sinc(half / np.pi), 1e-9)
+            along = np.sum(to_goal * step, axis=-1) / length
+            off = np.sqrt(np.maximum(np.sum(to_goal * to_goal, axis=-1) - along**2, 0.0))
+            there = active & (along >= 0.0) & (along <= length)
+            there &= off < np.maximum(30.0, 0.5 * length)
+            arrival[there] = tk + along[there] / speed[there]
+            active &= ~there & (tk + dt < span)
+            p = np.where(active[:, None], p_end, p)
+            if not active.any():
+                break
+        return arrival, flips
 
     def _least_bad(
         self,
