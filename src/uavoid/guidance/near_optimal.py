@@ -1940,7 +1940,8 @@ class NearOptimal:
             psi = psi + u * dt
             gap = pos[:, 2] + p0[:, None, :] - p_end[:, None, :]
             near = np.sqrt(np.sum(gap * gap, axis=-1))
-            # (0.999 Rp: the rollout's coarser step cuts a little inside the circles it rides)
+            # (0.999 Rp: at the steps' ends only, and a step coarser than the guidance step
+            # cuts a little inside the circles it rides)
             active &= ~(np.where(mask, near, np.inf).min(axis=1) < 0.999 * rp)
             # (the goal reached within the step: passed within half the step, or 30 m)
             to_goal = goal - p
