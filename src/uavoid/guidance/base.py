@@ -157,6 +157,31 @@ def make_law(name: str, **params: Any) -> GuidanceLaw:
     return law
 
 
+ZERO_RATE = 1e-9
+"""Turn rates with ``|u| <= ZERO_RATE * C`` count as zero in the sign-change metric."""
+
+
+def sign_change_step(
+    u: FloatArray,
+    zero_rate: FloatArray,
+    last: NDArray[np.int8],
+    active: NDArray[np.bool_] | None = None,
+) -> tuple[NDArray[np.bool_], NDArray[np.int8]]:
+    """One step of the count of sign changes of u (the simulator's metric).
+
+    A change is between strictly positive and strictly negative commands,
+    skipping zeros; ``|u| <= zero_rate`` (``ZERO_RATE * C``) and inactive rows
+    count as zero. Returns where this step changes sign against ``last`` (the
+    sign of the last non-zero command, 0 for none) and the new ``last``.
+    """
+    sign = np.sign(u).astype(np.int8)
+    sign[np.abs(u) <= zero_rate] = 0
+    if active is not None:
+        sign[~active] = 0
+    nonzero = sign != 0
+    return nonzero & (last != 0) & (sign != last), np.where(nonzero, sign, last)
+
+
 def saturate(u: FloatArray, limit: FloatArray) -> FloatArray:
     """Clip a command to ``[-limit, limit]`` and replace non-finite values by 0.
 

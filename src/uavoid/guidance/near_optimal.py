@@ -52,7 +52,14 @@ from uavoid.conflict.turning import turn_circle
 from uavoid.errors import InputError
 from uavoid.guidance import _near_optimal_kernel as _kernel
 from uavoid.guidance import _predict_kernel, _weave_kernel
-from uavoid.guidance.base import Command, Observation, register_law, saturate
+from uavoid.guidance.base import (
+    ZERO_RATE,
+    Command,
+    Observation,
+    register_law,
+    saturate,
+    sign_change_step,
+)
 from uavoid.guidance.cone import cone_edges, hmd_straight
 from uavoid.guidance.tangents import maneuver_paths
 from uavoid.guidance.weave import (
@@ -1927,9 +1934,8 @@ class NearOptimal:
                 intruder_mask=mask, active=active.copy(),
             )  # fmt: skip
             u = np.where(active, law.command(ob).turn_rate, 0.0)
-            sign = np.where(np.abs(u) <= 1e-9 * cmax, 0, np.sign(u)).astype(np.int8)
-            flips += (sign != 0) & (last != 0) & (sign != last)
-            last = np.where(sign != 0, sign, last)
+            changed, last = sign_change_step(u, ZERO_RATE * cmax, last)
+            flips += changed
             has_side = law._side != 0
             law._banned[had_side & ~has_side] = 0  # (the conflict is past)
             had_side |= has_side
@@ -1945,7 +1951,7 @@ class NearOptimal:
             active &= ~(np.where(mask, near, np.inf).min(axis=1) < 0.999 * rp)
             # (the goal reached within the step: passed within half the step, or 30 m)
             to_goal = goal - p
-            length = np.maximum(speed * dt * np.sinc(half / np.pi), 1e-9)
+            length = np.maximum(chord, 1e-9)
             along = np.sum(to_goal * step, axis=-1) / length
             off = np.sqrt(np.maximum(np.sum(to_goal * to_goal, axis=-1) - along**2, 0.0))
             there = active & (along >= 0.0) & (along <= length)

@@ -62,7 +62,14 @@ from numpy.typing import NDArray
 import uavoid.guidance.baselines  # noqa: F401  (registers the "goal" law)
 from uavoid.angles import wrap_pi
 from uavoid.errors import InputError, UavoidError
-from uavoid.guidance.base import Command, GuidanceLaw, Observation, make_law
+from uavoid.guidance.base import (
+    ZERO_RATE,
+    Command,
+    GuidanceLaw,
+    Observation,
+    make_law,
+    sign_change_step,
+)
 from uavoid.motion.base import MotionModel, Static, Straight, Turn
 from uavoid.scenario import Scenario, step_problem
 from uavoid.sim.result import BatchResult
@@ -73,8 +80,6 @@ FloatArray = NDArray[np.float64]
 
 _GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0
 _REFINE_ITERATIONS = 60
-_ZERO_RATE = 1e-9
-"""Turn rates with ``|u| <= _ZERO_RATE * C`` count as zero for the sign-change metric."""
 
 
 def simulate(
@@ -596,7 +601,7 @@ class _Run:
         V, C, goal, tol, Rp = self.speed, self.limit_rate, self.goal, self.tolerance, self.radius
         mask = self.mask
         reach2 = (V * dt + tol) ** 2  # the goal can be reached in a step only within this
-        zero_rate = _ZERO_RATE * C
+        zero_rate = ZERO_RATE * C
         self.law.reset(E)
 
         p = _readonly(self.start)
@@ -717,13 +722,10 @@ class _Run:
                 violation[rows] += frac * h[rows]
 
             # turn-rate metrics
-            sign = np.sign(u).astype(np.int8)
-            sign[np.abs(u) <= zero_rate] = 0
-            if not all_active:
-                sign[~active] = 0
-            nonzero = sign != 0
-            sign_changes += nonzero & (last_sign != 0) & (sign != last_sign)
-            last_sign = np.where(nonzero, sign, last_sign)
+            changed, last_sign = sign_change_step(
+                u, zero_rate, last_sign, None if all_active else active
+            )
+            sign_changes += changed
             if k > 0:
                 change = np.abs(u - u_prev)
                 variation += change if all_active else np.where(active, change, 0.0)
