@@ -68,6 +68,8 @@ def test_params_are_validated() -> None:
         NearOptimalParams(manoeuvre_tol=-1e-3)
     with pytest.raises(InputError, match="rollout_dt_s"):
         NearOptimalParams(rollout_dt_s=-0.1)
+    with pytest.raises(InputError, match="goal_turn_wait_ratio"):
+        NearOptimalParams(goal_turn_wait_ratio=1.0)
     for bad in (80.0, 190.0):
         with pytest.raises(InputError, match="half_turn_hold_deg"):
             NearOptimalParams(half_turn_hold_deg=bad)
@@ -374,6 +376,23 @@ def test_a_half_turn_fixed_point_changing_way_round_is_not_followed() -> None:
     s = load_scenario("random-s1-0143")
     res = simulate(s, "near-optimal", record=False)
     assert res.arrival_time_s[0] < 200.0
+
+
+@pytest.mark.slow
+def test_a_clear_turn_onto_the_goal_does_not_chatter_at_a_graze() -> None:
+    # random-s4-0070 from 192 s: the clear turn onto the goal bearing ended ever closer
+    # to a turning intruder's circle; each check that failed by a hair (0.9994 Rp at the
+    # turn's end) was answered by a plan's step the other way round, after which the
+    # turn was clear again: u at +-C every few steps, 32 sign changes. The turn onto the
+    # goal now waits, straight on, for those steps (goal_turn_wait_s): 4
+    s = load_scenario("random-s4-0070")
+    res = simulate(s, "near-optimal", record=False)
+    assert res.turn_rate_sign_changes[0] <= 4
+    assert res.arrived[0]
+    assert res.arrival_time_s[0] < 240.0
+    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
+    off = simulate(s, NearOptimal(goal_turn_wait_s=0.0), record=False)
+    assert off.turn_rate_sign_changes[0] > 20
 
 
 @pytest.mark.slow

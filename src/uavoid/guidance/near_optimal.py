@@ -405,6 +405,22 @@ class NearOptimalParams:
     overturn_deg : float
         How far beyond a slowly passed edge those headings are, degrees, in [0, 90)
         (40). 0 turns them off.
+    goal_turn_wait_s : float
+        A clear turn onto the goal bearing whose next check fails by a hair (the
+        turn's end grazing an intruder's circle) was answered by the plan with a
+        step of the other way round, after which the turn was clear again: u at
+        +-C every few steps, riding the circle by chattering (random-s4-0070: 30
+        sign changes in 10 s). Where the last step flew a clear goal bearing, the
+        goal bearing is still more than a step's turn away the way the last turn
+        went, the plan's command turns the other way, and the heading flown
+        straight on is clear of every intruder for ``min_horizon_s`` (against the
+        halfway floor), the law goes on flying the goal bearing at
+        ``goal_turn_wait_ratio`` C that step instead. At most this many seconds of
+        such steps in a run (each within ``replan_s`` of the last; 10 s), after
+        which the plan's turn is flown. 0 turns it off.
+    goal_turn_wait_ratio : float
+        The turn rate of those steps, as a fraction of ``C`` in [0, 1) (0: straight
+        on, which waits for the turn onto the goal to clear).
     rollout_dt_s : float
         A full plan that would reverse the side committed for the conflict on time
         alone (the committed side still has a feasible candidate) first flies both
@@ -469,6 +485,8 @@ class NearOptimalParams:
     slow_pass_ratio: float = 0.25
     overturn_deg: float = 40.0
     step_buffer_ratio: float = 2.0
+    goal_turn_wait_s: float = 10.0
+    goal_turn_wait_ratio: float = 0.0
     rollout_dt_s: float = 0.1
     rollout_margin_s: float = 1.0
     rollout_hold_s: float = 20.0
@@ -498,6 +516,10 @@ class NearOptimalParams:
             )  # fmt: skip
         if self.overturn_deg >= 90:
             raise InputError("must be < 90 (deg)", field="overturn_deg", value=self.overturn_deg)
+        if self.goal_turn_wait_ratio >= 1:
+            raise InputError(
+                "must be < 1", field="goal_turn_wait_ratio", value=self.goal_turn_wait_ratio
+            )
 
 
 @register_law("near-optimal")
@@ -573,6 +595,8 @@ class NearOptimal:
         self.full_plans = 0
         self.rollouts = 0
         self._refused_until = np.full(n_encounters, -np.inf)  # a refused reversal holds
+        self._wait_from = np.full(n_encounters, np.nan)  # a run of goal_turn_wait's steps
+        self._wait_last = np.full(n_encounters, -np.inf)  # ... and its last step's time
         self._banned = np.zeros(n_encounters, dtype=np.int8)  # (a rollout's law) side barred
         self.full_plan_time_s = 0.0
 
@@ -743,6 +767,9 @@ class NearOptimal:
         c_band = np.minimum(cmax, np.pi / obs.dt)
         u = np.where(np.abs(u) < prm.deadband * c_band, 0.0, u)
         u = saturate(u, cmax)
+        if prm.goal_turn_wait_s > 0.0:
+            u, waits = self._wait(obs, u, best, chi_g, r, floor, c_band)
+            best[waits], side[waits], target[waits] = 0, 0, chi_g[waits]
         u = self._hold_sign(u, c_band, obs.active)
 
         keep = obs.active
@@ -760,6 +787,58 @@ class NearOptimal:
         conflict = (best != 0) & keep
         self._count_reversals(u, c_band, switched, keep, obs.dt)
         return Command(turn_rate=u, conflict=conflict, side=side)
+
+    def _wait(
+        self,
+        obs: Observation,
+        u: FloatArray,
+        best: NDArray[np.int64],
+        chi_g: FloatArray,
+        r: FloatArray,
+        floor: FloatArray,
+        c_band: FloatArray,
+    ) -> tuple[FloatArray, NDArray[np.int64]]:
+        """``u`` slowed where a plan would turn back against a clear turn onto the goal.
+
+        Where the last step flew a clear goal bearing, the goal bearing is still
+        more than a step's turn away the way the last turn went, this step's plan
+        turns the other way, and the heading flown straight on is clear of every
+        intruder over ``min_horizon_s`` (against the halfway floor): the turn onto
+        the goal goes on at ``goal_turn_wait_ratio`` C instead, still flying the goal
+        bearing, for up to ``goal_turn_wait_s`` of such steps (each within
+        ``replan_s`` of the last). Returns the command and those rows.
+        """
+        prm = self.params
+        ahead_g = _wrap(chi_g - obs.heading)
+        recent = obs.t - self._wait_last <= prm.replan_s + 1e-9
+        start = np.where(recent, self._wait_from, obs.t)
+        wait = obs.active & (best > 0) & (self._plan_k == 0) & (self._last_turn != 0)
+        wait &= obs.t - start < prm.goal_turn_wait_s
+        wait &= np.abs(u) >= self.params.reverse_deadband * c_band
+        wait &= (np.sign(u) == -self._last_turn) & (np.sign(ahead_g) == self._last_turn)
+        wait &= np.abs(ahead_g) > obs.max_turn_rate * obs.dt
+        if not wait.any():
+            return u, np.zeros(0, dtype=np.int64)
+        rows = np.flatnonzero(wait)
+        psi = obs.heading[rows]
+        vel = obs.speed[rows, None] * np.stack([np.cos(psi), np.sin(psi)], -1)
+        d_s, _ = self._least_distance(
+            r[rows],
+            obs.intruder_velocity[rows],
+            self._acc[rows],
+            obs.intruder_mask[rows],
+            vel[:, None, :],
+            np.full((rows.size, 1), prm.min_horizon_s),
+            self._man_fast[rows],
+            self._wave.take(rows),
+        )
+        ok = ((d_s[:, 0, :] >= floor[rows]) | ~obs.intruder_mask[rows]).all(axis=1)
+        held = rows[ok]
+        self._wait_from[held] = start[held]
+        self._wait_last[held] = obs.t
+        out = u.copy()
+        out[held] = prm.goal_turn_wait_ratio * self._last_turn[held] * obs.max_turn_rate[held]
+        return out, held
 
     def _hold_sign(self, u: FloatArray, cmax: FloatArray, keep: NDArray[np.bool_]) -> FloatArray:
         """``u`` with commands against the last turn and below ``reverse_deadband cmax`` as 0.
