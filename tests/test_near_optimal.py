@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -349,6 +350,28 @@ def test_a_reversal_is_flown_forward_before_it_is_made() -> None:
     assert off.rollouts == 0
     assert old.arrival_time_s[0] > 225.0
     assert old.turn_rate_sign_changes[0] >= 5
+
+
+@pytest.mark.slow
+def test_a_rollout_stopped_once_decided_changes_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
+    # a rollout still flying rollout_margin_s after its pair arrived is stopped: its
+    # arrival could only be later still, which is all the comparison asks. The flight
+    # is the same, to the bit, as with every rollout flown to its end
+    s = load_scenario("random-s5-0120")
+    law = NearOptimal()
+    fast = simulate(s, law, record=True)
+    assert law.rollouts > 0
+    whole = NearOptimal._rollouts
+
+    def to_the_end(
+        self: NearOptimal, obs: Observation, rows: Any, banned: Any, decided: Any = None
+    ) -> Any:
+        return whole(self, obs, rows, banned)
+
+    monkeypatch.setattr(NearOptimal, "_rollouts", to_the_end)
+    slow = simulate(s, NearOptimal(), record=True)
+    assert np.array_equal(fast.u, slow.u, equal_nan=True)
+    assert np.array_equal(fast.x, slow.x, equal_nan=True)
 
 
 @pytest.mark.slow

@@ -1933,15 +1933,16 @@ class NearOptimal:
         held = reverse & (self._refused_until[rows] > obs.t)
         best = np.where(held, keep_best, best)
         ask = np.flatnonzero(reverse & ~held)
+        margin = prm.rollout_margin_s
         if ask.size:
             g = rows[ask]
             side = committed[ask]
             times, flips = self._rollouts(
-                obs, np.concatenate([g, g]), np.concatenate([-side, side]).astype(np.int8)
-            )
+                obs, np.concatenate([g, g]), np.concatenate([-side, side]).astype(np.int8),
+                decided=margin,
+            )  # fmt: skip
             t_keep, t_reverse = times[: ask.size], times[ask.size :]
             n_keep, n_reverse = flips[: ask.size], flips[ask.size :]
-            margin = prm.rollout_margin_s
             keep = t_keep < t_reverse - margin
             # (a near tie, both arriving: the flight that turns u round fewer times; the
             # plan's own choice where they make as many)
@@ -1952,7 +1953,11 @@ class NearOptimal:
         return best
 
     def _rollouts(
-        self, obs: Observation, rows: NDArray[np.int64], banned: NDArray[np.int8]
+        self,
+        obs: Observation,
+        rows: NDArray[np.int64],
+        banned: NDArray[np.int8],
+        decided: float | None = None,
     ) -> tuple[FloatArray, NDArray[np.int64]]:
         """Time to the goal from now of this law flown from ``rows`` with a side banned.
 
@@ -1965,6 +1970,11 @@ class NearOptimal:
         inf where it does not reach the goal within its span or comes within
         0.999 Rp of a predicted intruder; and the sign changes of u each makes,
         counted as the simulator counts them (from this law's last turn).
+
+        With ``decided`` (s), the rows are pairs (row i and row i + half), and a
+        flight still flying more than ``decided`` after its pair arrived is stopped
+        and counted as never arriving: it would arrive later than that, which is
+        all :meth:`_arbitrate` asks of it (the same choice, sooner).
         """
         prm = self.params
         g = rows.size
@@ -2045,6 +2055,9 @@ class NearOptimal:
             there &= off < np.maximum(30.0, 0.5 * length)
             arrival[there] = tk + along[there] / speed[there]
             active &= ~there & (tk + dt < span)
+            if decided is not None:  # (a flight whose pair arrived long enough ago)
+                pair = np.roll(arrival, g // 2)
+                active &= ~(tk + dt > pair + decided)
             p = np.where(active[:, None], p_end, p)
             if not active.any():
                 break
