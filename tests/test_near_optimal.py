@@ -394,15 +394,6 @@ def test_a_half_turn_fixed_point_changing_way_round_is_not_followed() -> None:
     assert held.turn_rate_sign_changes[0] <= 4
     off = simulate(s, NearOptimal(half_turn_hold_deg=180.0, rollout_dt_s=0.0), record=False)
     assert off.turn_rate_sign_changes[0] > 100
-    # and the same, however small the jump, where the last target is still the way round
-    # the turn is made: in random-s2-0027 at 45.5 s the edge crossed the half circle
-    # opposite the heading, its two fixed points 20 degrees apart (14 sign changes)
-    s = load_scenario("random-s2-0027")
-    res = simulate(s, "near-optimal", record=False)
-    assert res.turn_rate_sign_changes[0] <= 6
-    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
-    off = simulate(s, NearOptimal(half_turn_hold_deg=180.0), record=False)
-    assert off.turn_rate_sign_changes[0] >= 14
     # and a swing of a turning intruder's edge against the turn, to less than that far,
     # is followed (random-s1-0143 turns at 38.3 s; held, it arrived 40 s late)
     s = load_scenario("random-s1-0143")

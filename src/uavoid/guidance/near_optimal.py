@@ -364,11 +364,7 @@ class NearOptimalParams:
         among the candidates, as for any lost edge (150). Such a jump is the fixed
         point heading -> turn -> edge of a turn of about half a circle changing way
         round as the heading moves, and followed, it turned u at +-C on alternate
-        steps (random-s5-0120: 130 sign changes from 89 s). The same holds, however
-        small the jump, where the last target is still the way round the turn is
-        being made: the edge crossed the half circle opposite the heading (its two
-        fixed points 20 degrees apart, random-s2-0027: 14 sign changes, now 6).
-        180 turns it off.
+        steps (random-s5-0120: 130 sign changes from 89 s). 180 turns it off.
     deep_margin : float
         A candidate whose leg to the goal cuts deeper than half of ``leg_ratio`` Rp into
         another intruder is dropped while some feasible one's does not; the committed
@@ -1726,11 +1722,7 @@ class NearOptimal:
             jumped = hold_ok & (plan_k < k) & feasible[:, k_hold]
             c_plan = cand[idx, np.minimum(plan_k, k - 1)]
             to_plan = _wrap(c_plan - psi)
-            # (a jump; or, however small the change, the held target still the way round
-            # the turn is made: the edge crossed the half circle opposite the heading, and
-            # its two fixed points were 20 degrees apart, random-s2-0027 at 45.5 s)
-            held_way = np.sign(_wrap(held - psi)) * self._last_turn[rows] > 0
-            jumped &= (np.abs(_wrap(c_plan - held)) > _JUMP) | held_way
+            jumped &= np.abs(_wrap(c_plan - held)) > _JUMP
             jumped &= np.abs(to_plan) > far
             jumped &= np.sign(to_plan) * self._last_turn[rows] < 0
             feasible[idx[jumped], plan_k[jumped]] = False
