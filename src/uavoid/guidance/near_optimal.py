@@ -814,7 +814,7 @@ class NearOptimal:
         start = np.where(recent, self._wait_from, obs.t)
         wait = obs.active & (best > 0) & (self._plan_k == 0) & (self._last_turn != 0)
         wait &= obs.t - start < prm.goal_turn_wait_s
-        wait &= np.abs(u) >= self.params.reverse_deadband * c_band
+        wait &= np.abs(u) >= prm.reverse_deadband * c_band
         wait &= (np.sign(u) == -self._last_turn) & (np.sign(ahead_g) == self._last_turn)
         wait &= np.abs(ahead_g) > obs.max_turn_rate * obs.dt
         if not wait.any():
