@@ -213,6 +213,15 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
             print(f"    {'':<44} (full plans: {plans:,} of {steps:,.0f} encounter-steps, "
                   f"{100 * plans / steps:.0f} %, {1e6 * plan_s / plans:.1f} us each; "
                   f"the rest {1e6 * (law_s - plan_s) / max(rest, 1):.1f} us each)")  # fmt: skip
+        if law == "near-optimal":  # (how much of it the rollouts of a reversal take)
+            _say(f"{law}: the same batch without the rollouts of a reversal ...")
+            off = simulate(
+                batch, make_law(law, rollout_dt_s=0.0), record=False,
+                max_time=batch_steps * batch[0].dt,
+            )  # fmt: skip
+            rate_off = float(off.step_active.sum()) / (float(off.step_law_time_ns.sum()) * 1e-9)
+            print(f"    {'':<44} (the same law with rollout_dt_s=0, not the law flown: "
+                  f"{rate_off:,.0f}/s)")  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:
