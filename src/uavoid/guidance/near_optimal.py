@@ -738,19 +738,7 @@ class NearOptimal:
         extend = near & self._goal_inside_turn(obs, chi_g) if near.any() else near
         if extend.any():
             rows = np.flatnonzero(extend)
-            vel = speed[rows, None] * np.stack([np.cos(psi[rows]), np.sin(psi[rows])], -1)
-            span = np.full((rows.size, 1), prm.min_horizon_s)
-            d_s, _ = self._least_distance(
-                r[rows],
-                obs.intruder_velocity[rows],
-                self._acc[rows],
-                mask[rows],
-                vel[:, None, :],
-                span,
-                self._man_fast[rows],
-                self._wave.take(rows),
-            )
-            ok = ((d_s[:, 0, :] >= floor[rows]) | ~mask[rows]).all(axis=1)
+            ok = self._straight_clear(obs, rows, r, floor)
             target2[rows[ok]] = psi[rows[ok]]
         u = _wrap(target2 - psi) / obs.dt
         # the turn goes the way round the plan judged it: about half a circle away, the
@@ -820,25 +808,35 @@ class NearOptimal:
         if not wait.any():
             return u, np.zeros(0, dtype=np.int64)
         rows = np.flatnonzero(wait)
-        psi = obs.heading[rows]
-        vel = obs.speed[rows, None] * np.stack([np.cos(psi), np.sin(psi)], -1)
-        d_s, _ = self._least_distance(
-            r[rows],
-            obs.intruder_velocity[rows],
-            self._acc[rows],
-            obs.intruder_mask[rows],
-            vel[:, None, :],
-            np.full((rows.size, 1), prm.min_horizon_s),
-            self._man_fast[rows],
-            self._wave.take(rows),
-        )
-        ok = ((d_s[:, 0, :] >= floor[rows]) | ~obs.intruder_mask[rows]).all(axis=1)
-        held = rows[ok]
+        held = rows[self._straight_clear(obs, rows, r, floor)]
         self._wait_from[held] = start[held]
         self._wait_last[held] = obs.t
         out = u.copy()
         out[held] = prm.goal_turn_wait_ratio * self._last_turn[held] * obs.max_turn_rate[held]
         return out, held
+
+    def _straight_clear(
+        self, obs: Observation, rows: NDArray[np.int64], r: FloatArray, floor: FloatArray
+    ) -> NDArray[np.bool_]:
+        """Whether the heading flown, straight on, keeps ``floor`` of every intruder.
+
+        Over ``min_horizon_s``, for the encounters ``rows`` (``r``, ``floor``: every
+        encounter's intruder offsets and floors).
+        """
+        psi = obs.heading[rows]
+        mask = obs.intruder_mask[rows]
+        vel = obs.speed[rows, None] * np.stack([np.cos(psi), np.sin(psi)], -1)
+        d_s, _ = self._least_distance(
+            r[rows],
+            obs.intruder_velocity[rows],
+            self._acc[rows],
+            mask,
+            vel[:, None, :],
+            np.full((rows.size, 1), self.params.min_horizon_s),
+            self._man_fast[rows],
+            self._wave.take(rows),
+        )
+        return np.asarray(((d_s[:, 0, :] >= floor[rows]) | ~mask).all(axis=1), dtype=bool)
 
     def _hold_sign(self, u: FloatArray, cmax: FloatArray, keep: NDArray[np.bool_]) -> FloatArray:
         """``u`` with commands against the last turn and below ``reverse_deadband cmax`` as 0.
