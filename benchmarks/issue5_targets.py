@@ -213,6 +213,11 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
             print(f"    {'':<44} (full plans: {plans:,} of {steps:,.0f} encounter-steps, "
                   f"{100 * plans / steps:.0f} %, {1e6 * plan_s / plans:.1f} us each; "
                   f"the rest {1e6 * (law_s - plan_s) / max(rest, 1):.1f} us each)")  # fmt: skip
+        flights = getattr(law_obj, "rollouts", 0)
+        if flights:  # (the law-steps its rollouts flew, for each encounter-step counted)
+            flown = int(getattr(law_obj, "rollout_steps", 0))
+            print(f"    {'':<44} (rollouts: {flights:,} flights of the law, {flown:,} "
+                  f"law-steps, {flown / steps:.2f} for each encounter-step)")  # fmt: skip
         if law == "near-optimal":  # (how much of it the rollouts of a reversal take)
             _say(f"{law}: the same batch without the rollouts of a reversal ...")
             off = simulate(

@@ -341,13 +341,15 @@ def test_a_reversal_is_flown_forward_before_it_is_made() -> None:
     law = NearOptimal()
     res = simulate(s, law, record=False)
     assert law.rollouts > 0
+    # (each flight takes at least a step of the law, and at most its span of steps)
+    assert law.rollouts <= law.rollout_steps <= law.rollouts * 6000
     assert res.arrived[0]
     assert res.arrival_time_s[0] < 205.0
     assert res.turn_rate_sign_changes[0] <= 4
     assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
     off = NearOptimal(rollout_dt_s=0.0)
     old = simulate(s, off, record=False)
-    assert off.rollouts == 0
+    assert off.rollouts == 0 and off.rollout_steps == 0
     assert old.arrival_time_s[0] > 225.0
     assert old.turn_rate_sign_changes[0] >= 5
 

@@ -543,6 +543,9 @@ class NearOptimal:
     rollouts : int
         Rollouts flown since the last ``reset`` (two for each reversal put to
         the test; see ``rollout_dt_s``).
+    rollout_steps : int
+        Steps of the law those rollouts flew, summed over their flights (a
+        rollout's law-steps are what its cost is counted in).
     """
 
     name: ClassVar[str]
@@ -594,6 +597,7 @@ class NearOptimal:
         self._last_turn = np.zeros(n_encounters, dtype=np.int8)  # sign of the last u != 0
         self.full_plans = 0
         self.rollouts = 0
+        self.rollout_steps = 0
         self._refused_until = np.full(n_encounters, -np.inf)  # a refused reversal holds
         self._wait_from = np.full(n_encounters, np.nan)  # a run of goal_turn_wait's steps
         self._wait_last = np.full(n_encounters, -np.inf)  # ... and its last step's time
@@ -2021,6 +2025,7 @@ class NearOptimal:
                 intruder_mask=mask, active=active.copy(),
             )  # fmt: skip
             u = np.where(active, law.command(ob).turn_rate, 0.0)
+            self.rollout_steps += int(np.count_nonzero(active))
             changed, last = sign_change_step(u, ZERO_RATE * cmax, last)
             flips += changed
             has_side = law._side != 0
