@@ -176,6 +176,11 @@ def _ten_intruders(seed: int) -> Any:
     return random_suite(1, seed=seed, params=params)[0]
 
 
+def _law_rate(res: Any) -> float:
+    # the law's encounter-steps per second of its own time (the simulator's left out)
+    return float(res.step_active.sum()) / (float(res.step_law_time_ns.sum()) * 1e-9)
+
+
 def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps: int) -> None:
     one = load_scenario("paper-crossing")
     ten = _ten_intruders(seed)
@@ -202,7 +207,7 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
         wall = time.perf_counter() - t0
         steps = float(res.step_active.sum())
         law_s = float(res.step_law_time_ns.sum()) * 1e-9
-        law_rate = steps / law_s
+        law_rate = _law_rate(res)
         _row(f"batch of {batch_n:,}: the law's encounter-steps/s", f"{law_rate:,.0f}/s",
              "batch_encounter_steps_per_s", law_rate)  # fmt: skip
         print(f"    {'':<44} (with the simulator: {steps / wall:,.0f}/s)")
@@ -224,7 +229,7 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
                 batch, make_law(law, rollout_dt_s=0.0), record=False,
                 max_time=batch_steps * batch[0].dt,
             )  # fmt: skip
-            rate_off = float(off.step_active.sum()) / (float(off.step_law_time_ns.sum()) * 1e-9)
+            rate_off = _law_rate(off)
             print(f"    {'':<44} (the same law with rollout_dt_s=0, not the law flown: "
                   f"{rate_off:,.0f}/s)")  # fmt: skip
 
