@@ -45,6 +45,7 @@ import operator  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from collections.abc import Callable  # noqa: E402
+from dataclasses import replace  # noqa: E402
 from typing import Any  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -53,6 +54,7 @@ from uavoid import __version__  # noqa: E402
 from uavoid.campaign import CampaignEvent, CampaignResult, run_campaign  # noqa: E402
 from uavoid.guidance import make_law  # noqa: E402
 from uavoid.io.scenario_file import load_scenario  # noqa: E402
+from uavoid.motion import Static  # noqa: E402
 from uavoid.scenarios import PAPER_SCENARIOS  # noqa: E402
 from uavoid.sim import simulate  # noqa: E402
 from uavoid.suite import SuiteParams, random_suite  # noqa: E402
@@ -232,6 +234,17 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
             rate_off = _law_rate(off)
             print(f"    {'':<44} (the same law with rollout_dt_s=0, not the law flown: "
                   f"{rate_off:,.0f}/s)")  # fmt: skip
+            # (and the cheapest step it has: the same encounters with the intruder put
+            # far away, so every step is clear and no plan is made)
+            _say(f"{law}: the same batch, every intruder far away ...")
+            away = Static([[1e7, 1e7]])
+            far = [
+                replace(sc, intruders=tuple(replace(i, motion=away) for i in sc.intruders))
+                for sc in batch
+            ]
+            clear = simulate(far, make_law(law), record=False, max_time=batch_steps * batch[0].dt)
+            print(f"    {'':<44} (its clear step alone, every intruder put 1e4 km away: "
+                  f"{_law_rate(clear):,.0f}/s)")  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:
