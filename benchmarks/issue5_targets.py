@@ -17,7 +17,11 @@ default), for the laws ``near-optimal`` and ``paper``:
     encounter with 1 intruder (paper-crossing) and with 10 (a 10-intruder
     random encounter), and the law's throughput in encounter-steps per second
     over a batch of 10,000 one-intruder random encounters (``record=False``;
-    the first ``--batch-steps`` steps, which keeps the run short).
+    the first ``--batch-steps`` steps, which keeps the run short). For
+    ``near-optimal`` it also prints, to show where that time goes, the rate of
+    the same batch without the rollouts of a reversal and with every intruder
+    put far away (every step then the compiled clear step); neither is the law
+    as flown.
 
 It prints, it never asserts and nothing in it is tuned to pass: the targets are
 the constants in :data:`TARGETS`. The optimum of each encounter is solved one
@@ -234,7 +238,7 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
             rate_off = _law_rate(off)
             print(f"    {'':<44} (the same law with rollout_dt_s=0, not the law flown: "
                   f"{rate_off:,.0f}/s)")  # fmt: skip
-            # (and the cheapest step it has: the same encounters with the intruder put
+            # (and the cheapest step it has: the same encounters with every intruder put
             # far away, so every step is clear and no plan is made)
             _say(f"{law}: the same batch, every intruder far away ...")
             away = Static([[1e7, 1e7]])
