@@ -192,6 +192,7 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
     ten = _ten_intruders(seed)
     _say(f"building {batch_n:,} one-intruder encounters ...")
     batch = random_suite(batch_n, seed=seed, params=SuiteParams(max_intruders=1))
+    span = batch_steps * batch[0].dt  # (s: the batch's first batch_steps steps)
     print(f"\n  (d) decision time (one thread; batch: the first {batch_steps} steps)")
     for law in laws:
         print(f"   law {law}:")
@@ -209,7 +210,7 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
         _say(f"{law}: batch of {batch_n:,} encounters, {batch_steps} steps ...")
         law_obj = make_law(law)
         t0 = time.perf_counter()
-        res = simulate(batch, law_obj, record=False, max_time=batch_steps * batch[0].dt)
+        res = simulate(batch, law_obj, record=False, max_time=span)
         wall = time.perf_counter() - t0
         steps = float(res.step_active.sum())
         law_s = float(res.step_law_time_ns.sum()) * 1e-9
@@ -231,10 +232,7 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
                   f"law-steps, {flown / steps:.2f} for each encounter-step)")  # fmt: skip
         if law == "near-optimal":  # (how much of it the rollouts of a reversal take)
             _say(f"{law}: the same batch without the rollouts of a reversal ...")
-            off = simulate(
-                batch, make_law(law, rollout_dt_s=0.0), record=False,
-                max_time=batch_steps * batch[0].dt,
-            )  # fmt: skip
+            off = simulate(batch, make_law(law, rollout_dt_s=0.0), record=False, max_time=span)
             rate_off = _law_rate(off)
             print(f"    {'':<44} (the same law with rollout_dt_s=0, not the law flown: "
                   f"{rate_off:,.0f}/s)")  # fmt: skip
@@ -246,7 +244,7 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
                 replace(sc, intruders=tuple(replace(i, motion=away) for i in sc.intruders))
                 for sc in batch
             ]
-            clear = simulate(far, make_law(law), record=False, max_time=batch_steps * batch[0].dt)
+            clear = simulate(far, make_law(law), record=False, max_time=span)
             print(f"    {'':<44} (its clear step alone, every intruder put 1e4 km away: "
                   f"{_law_rate(clear):,.0f}/s)")  # fmt: skip
 
