@@ -17,7 +17,8 @@ default), for the laws ``near-optimal`` and ``paper``:
     encounter with 1 intruder (paper-crossing) and with 10 (a 10-intruder
     random encounter), and the law's throughput in encounter-steps per second
     over a batch of 10,000 one-intruder random encounters (``record=False``;
-    the first ``--batch-steps`` steps, which keeps the run short). For
+    the first ``--batch-steps`` steps, which keeps the run short; 0 flies
+    every encounter to its end, its goal or the scenario's time limit). For
     ``near-optimal`` it also prints, to show where that time goes, the rate of
     the same batch without the rollouts of a reversal and with every intruder
     put far away (every step then the compiled clear step); neither is the law
@@ -33,7 +34,7 @@ processes (the same figures, to the bit, sooner); (d) is always timed in this
 process, on one thread, with nothing else of the script running.
 
     .venv/bin/python benchmarks/issue5_targets.py [--n 200] [--seed 1] [--no-optimal]
-        [--jobs 1]
+        [--jobs 1] [--batch-n 10000] [--batch-steps 50]
 """
 
 from __future__ import annotations
@@ -192,8 +193,10 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
     ten = _ten_intruders(seed)
     _say(f"building {batch_n:,} one-intruder encounters ...")
     batch = random_suite(batch_n, seed=seed, params=SuiteParams(max_intruders=1))
-    span = batch_steps * batch[0].dt  # (s: the batch's first batch_steps steps)
-    print(f"\n  (d) decision time (one thread; batch: the first {batch_steps} steps)")
+    # (s: the batch's first batch_steps steps; None, its whole flights)
+    span = batch_steps * batch[0].dt if batch_steps else None
+    batch_what = f"the first {batch_steps} steps" if batch_steps else "whole flights"
+    print(f"\n  (d) decision time (one thread; batch: {batch_what})")
     for law in laws:
         print(f"   law {law}:")
         for label, sc, name in (
@@ -207,7 +210,7 @@ def _decision_times(laws: tuple[str, ...], seed: int, batch_n: int, batch_steps:
             per_step = res.step_law_time_ns[res.step_active > 0] * 1e-3
             p90, top = np.percentile(per_step, 90), per_step.max()
             print(f"    {'':<44} (90th percentile {p90:,.1f} us, max {top:,.1f} us)")
-        _say(f"{law}: batch of {batch_n:,} encounters, {batch_steps} steps ...")
+        _say(f"{law}: batch of {batch_n:,} encounters, {batch_what} ...")
         law_obj = make_law(law)
         t0 = time.perf_counter()
         res = simulate(batch, law_obj, record=False, max_time=span)
@@ -256,11 +259,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-optimal", action="store_true", help="skip the optimum (quick)")
     parser.add_argument("--laws", default=",".join(LAWS), help="default near-optimal,paper")
     parser.add_argument("--batch-n", type=int, default=10_000, help="batch size for (d)")
-    parser.add_argument("--batch-steps", type=int, default=50, help="batch steps for (d)")
+    parser.add_argument(
+        "--batch-steps", type=int, default=50, help="batch steps for (d); 0: whole flights"
+    )
     parser.add_argument("--jobs", type=int, default=1, help="worker processes for (a)-(c)")
     args = parser.parse_args(argv)
-    if args.n < 1 or args.batch_n < 1 or args.batch_steps < 1 or args.jobs < 0:
-        parser.error("--n, --batch-n and --batch-steps must be at least 1, --jobs at least 0")
+    if args.n < 1 or args.batch_n < 1 or args.batch_steps < 0 or args.jobs < 0:
+        parser.error("--n and --batch-n must be at least 1, --batch-steps and --jobs at least 0")
     laws = tuple(x.strip() for x in args.laws.split(","))
     optimal = not args.no_optimal
 
