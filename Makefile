@@ -3,6 +3,9 @@ PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 OUT ?= results/paper
+# the tests run on every core (pytest-xdist, an idle worker taking queued tests from a
+# busy one); `make test PYTEST_ARGS=` runs them in one process
+PYTEST_ARGS ?= -n auto --dist worksteal
 
 .PHONY: help venv install install-all paper test lint types pytest bench clean
 
@@ -38,7 +41,7 @@ types: $(VENV)/.installed-all
 	$(BIN)/mypy
 
 pytest: $(VENV)/.installed-all
-	$(BIN)/pytest -q
+	$(BIN)/pytest -q $(PYTEST_ARGS)
 
 test: lint types pytest
 
