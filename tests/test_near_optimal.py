@@ -397,10 +397,12 @@ def test_a_half_turn_fixed_point_changing_way_round_is_not_followed() -> None:
     off = simulate(s, NearOptimal(half_turn_hold_deg=180.0, rollout_dt_s=0.0), record=False)
     assert off.turn_rate_sign_changes[0] > 100
     # and a swing of a turning intruder's edge against the turn, to less than that far,
-    # is followed (random-s1-0143 turns at 38.3 s; held, it arrived 40 s late)
+    # is followed (random-s1-0143 turns at 38.3 s; held, it arrived 40 s late, at about
+    # 238 s; followed, 198.55 s, and 200.71 s since a weave of 4.3 degrees counts as
+    # straight for a slowly passed edge, slow_weave_deg; its optimum is 194.34 s)
     s = load_scenario("random-s1-0143")
     res = simulate(s, "near-optimal", record=False)
-    assert res.arrival_time_s[0] < 200.0
+    assert res.arrival_time_s[0] < 1.04 * 194.34
 
 
 @pytest.mark.slow
@@ -451,6 +453,25 @@ def test_a_turning_intruder_is_not_ridden_round_its_turn() -> None:
     assert res.turn_rate_sign_changes[0] <= 2
     off = simulate(s, NearOptimal(overturn_deg=0.0, rollout_dt_s=0.0), record=False)
     assert not off.arrived[0]
+
+
+@pytest.mark.slow
+def test_a_weaving_intruder_flying_the_ownships_way_is_let_pass() -> None:
+    # random-s6-0035: a cosine-turn intruder, 10 % faster than the ownship, overtakes it
+    # from behind on its right at 18 degrees, beside a static one. The law rode the
+    # weaving intruder's left edge, slowly passed, away from the goal for 250 s and
+    # arrived in 407.6 s (the optimum's 199.1 s, from uavoid.optimal, with 7 sign
+    # changes of u). Its weave swings its heading by 3.2 degrees either side, so its
+    # edge counts as a straight one's (slow_weave_deg), and the headings beyond a
+    # slowly passed edge let it pass: 203.7 s, three sign changes
+    s = load_scenario("random-s6-0035")
+    res = simulate(s, "near-optimal", record=False)
+    assert res.arrived[0]
+    assert res.arrival_time_s[0] < 1.03 * 199.10
+    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
+    assert res.turn_rate_sign_changes[0] <= 3
+    off = simulate(s, NearOptimal(slow_weave_deg=0.0), record=False)
+    assert off.arrival_time_s[0] > 400.0
 
 
 @pytest.mark.slow

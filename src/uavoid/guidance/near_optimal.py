@@ -390,11 +390,12 @@ class NearOptimalParams:
         goes out at once, so the heading lags by at most this fraction of ``C dt``.
     slow_pass_ratio : float
         An edge of a straight intruder (or of a steadily turning one, neither
-        manoeuvring nor weaving) along which the relative speed is below this
-        fraction of V (0.25) is passed only slowly: an intruder flying about the
-        ownship's way at about its speed, followed nearly in formation for minutes
-        (random-s2-0097, overtaken at 0.08 V, rode such an edge until the run ended;
-        random-s3-0179 rode a turning one's round its turn).
+        manoeuvring nor weaving, or of one weaving within ``slow_weave_deg``) along
+        which the relative speed is below this fraction of V (0.25) is passed only
+        slowly: an intruder flying about the ownship's way at about its speed,
+        followed nearly in formation for minutes (random-s2-0097, overtaken at
+        0.08 V, rode such an edge until the run ended; random-s3-0179 rode a turning
+        one's round its turn, random-s6-0035 a weaving one's away from the goal).
         Where the best candidate is such an edge (or a heading beyond one is being
         flown) the plan is made again with two more candidates per slow edge, the
         headings ``overturn_deg`` either side of it that are within 90 degrees of the
@@ -405,6 +406,12 @@ class NearOptimalParams:
     overturn_deg : float
         How far beyond a slowly passed edge those headings are, degrees, in [0, 90)
         (40). 0 turns them off.
+    slow_weave_deg : float
+        A weaving intruder whose weave is known counts, for ``slow_pass_ratio``, as
+        flying straight where its heading swings at most this far either side of
+        its mean (``amp / (v omega)``), degrees (5). A larger weave is left out: an
+        edge slow at one point of the weave is not followed for minutes. 0 leaves
+        every weaving intruder out.
     goal_turn_wait_s : float
         A clear turn onto the goal bearing whose next check fails by a hair (the
         turn's end grazing an intruder's circle) was answered by the plan with a
@@ -484,6 +491,7 @@ class NearOptimalParams:
     reverse_deadband: float = 0.01
     slow_pass_ratio: float = 0.25
     overturn_deg: float = 40.0
+    slow_weave_deg: float = 5.0
     step_buffer_ratio: float = 2.0
     goal_turn_wait_s: float = 10.0
     goal_turn_wait_ratio: float = 0.0
@@ -1550,10 +1558,18 @@ class NearOptimal:
             slow = np.sum(rel * rel, axis=-1) < (prm.slow_pass_ratio * speed[:, None]) ** 2
             # (and of a steadily turning one, neither manoeuvring nor weaving: ridden round
             # its turn, random-s3-0179 circled with it from 240 s to 600 s; an edge that
-            # is not a straight one's is a turning one's)
+            # is not a straight one's is a turning one's; and of one whose known weave
+            # swings its heading by at most slow_weave_deg, nearly straight:
+            # random-s6-0035 rode such an edge (3.2 degrees) away from the goal for 250 s,
+            # 407.6 s against an optimum of 199.1 s; weaves of 9 to 19 degrees, offered
+            # too, were taken where their estimate was too hopeful, up to 6.7 points
+            # later, random-s3-0089)
             m_b = self._manoeuvring[rows][idx[:, None], owner[:, base]]
             w_b = wave.omega[idx[:, None], owner[:, base]]
-            slow &= valid[:, base] & (straight_edge[:, base] | (~m_b & (w_b == 0.0)))
+            amp_b = wave.amp[idx[:, None], owner[:, base]]
+            swing = math.radians(prm.slow_weave_deg) * w_b * np.sqrt(np.sum(v_b * v_b, -1))
+            steady_b = (~m_b & (w_b == 0.0)) | ((w_b > 0.0) & (np.abs(amp_b) <= swing))
+            slow &= valid[:, base] & (straight_edge[:, base] | steady_b)
             slow &= np.sum(v_b * v_b, axis=-1) > _MIN_SPEED**2
         else:
             slow = np.zeros((n, base.size), dtype=bool)
