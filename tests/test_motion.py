@@ -297,6 +297,30 @@ def test_track_reproduces_circle() -> None:
         Track.sampled(circle, [0.0, 0.0])
 
 
+def test_smoothed_track_keeps_a_turn_and_drops_the_noise() -> None:
+    # two intruders turning at +-1 m/s^2, recorded every second with 2 m of noise
+    circle = Turn([[0.0, 0.0], [0.0, 0.0]], [0.3, 0.3], 100.0, [1.0, -1.0])
+    tk = np.arange(0.0, 121.0)
+    noisy = circle.position(tk[:, None]) + np.random.default_rng(7).normal(0.0, 2.0, (121, 2, 2))
+    t = np.linspace(20.0, 100.0, 41)[:, None]
+    rough, smooth = Track(tk, noisy), Track.smoothed(tk, noisy)
+    assert smooth.n == 2 and smooth.positions.shape == noisy.shape
+    err_rough = np.abs(rough.lateral_acceleration(t) - [1.0, -1.0]).max()
+    err_smooth = np.abs(smooth.lateral_acceleration(t) - [1.0, -1.0]).max()
+    # (30.6 and 0.29 m/s^2: the noise's accelerations are gone, the turn's kept)
+    assert err_rough > 10.0 and err_smooth < 0.4
+    np.testing.assert_allclose(smooth.position(t), circle.position(t), rtol=0, atol=2.0)
+    # it batches like any track, and lam = 0 interpolates (natural ends)
+    both = Track.concatenate([smooth, Track.smoothed(tk, noisy[:, :1])])
+    np.testing.assert_array_equal(both.position(t)[:, :2], smooth.position(t))
+    exact = Track.smoothed(tk, noisy, lam=0.0)
+    np.testing.assert_allclose(exact.position(tk[:, None]), noisy, rtol=0, atol=1e-6)
+    with pytest.raises(InputError, match="lam"):
+        Track.smoothed(tk, noisy, lam=-1.0)
+    with pytest.raises(InputError, match="times"):
+        Track.smoothed(tk[:4], noisy[:4])
+
+
 # --- composite ----------------------------------------------------------------------------
 
 

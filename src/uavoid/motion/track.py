@@ -10,7 +10,7 @@ from typing import Any, ClassVar, Self
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicSpline, PPoly, make_smoothing_spline
 
 from uavoid.errors import InputError
 from uavoid.motion.base import register_motion, strictly_increasing_times
@@ -125,6 +125,69 @@ class Track:
         speed = np.hypot(v[..., 0], v[..., 1])
         cross = v[..., 0] * a[..., 1] - v[..., 1] * a[..., 0]
         return np.where(speed > 0.0, cross / np.where(speed > 0.0, speed, 1.0), 0.0)
+
+    @classmethod
+    def smoothed(cls, times: ArrayLike, positions: ArrayLike, lam: float | None = None) -> Track:
+        """A track through noisy records: a smoothing cubic spline instead of the interpolating one.
+
+        Each coordinate of each intruder is fitted by
+        :func:`scipy.interpolate.make_smoothing_spline` (natural ends), which
+        minimises ``sum (p_i - f(t_i))^2 + lam * integral f''(t)^2 dt``; with
+        ``lam`` None each coordinate's ``lam`` is chosen by generalised
+        cross-validation. Recorded positions are rounded or noisy (a DAIDALUS
+        ``.daa`` file prints latitude to 1e-6 deg, 0.1 m; a sensor-uncertainty
+        file adds metres of noise), and the interpolating spline turns that into
+        lateral accelerations of tenths of m/s^2 and more, which a guidance law
+        takes for manoeuvres. The smoother is not causal: the state at ``t``
+        depends on records after ``t``, as a replay's smoother, not a real-time
+        tracker, would give it. :attr:`positions` holds the fitted positions.
+
+        Parameters
+        ----------
+        times : array_like, shape (m,)
+            Sample times, s, strictly increasing, m >= 5.
+        positions : array_like, shape (m, 2) or (m, n, 2)
+            Recorded positions (east, north), m.
+        lam : float, optional
+            Smoothing parameter, s^3 (>= 0; 0 interpolates with natural ends).
+
+        Raises
+        ------
+        InputError
+            Naming ``times``, ``positions`` or ``lam``.
+
+        Examples
+        --------
+        Straight flight at 10 m/s east and 0.4 m/s north, its records rounded to the
+        metre:
+
+        >>> t = np.arange(0.0, 30.0)
+        >>> p = np.stack([10.0 * t, np.round(0.4 * t + 0.2)], axis=-1)
+        >>> ts = np.arange(5.0, 25.0, 0.1)
+        >>> round(float(np.abs(Track(t, p).lateral_acceleration(ts)).max()), 2)
+        2.73
+        >>> round(float(np.abs(Track.smoothed(t, p).lateral_acceleration(ts)).max()), 2)
+        0.01
+        """
+        tk = strictly_increasing_times(times, "times", minimum=5)
+        raw = cls(tk, positions)
+        if lam is not None:
+            lam = float(lam)
+            if not (np.isfinite(lam) and lam >= 0.0):
+                raise InputError("must be finite and >= 0", field="lam", value=lam)
+        coef = np.empty_like(raw._coef)
+        fitted = np.empty_like(raw.positions)
+        for i in range(raw.n):
+            for k in range(2):
+                spline = make_smoothing_spline(tk, raw.positions[:, i, k], lam=lam)
+                pieces = PPoly.from_spline(spline)
+                coef[:, :, i, k] = pieces.c[:, np.diff(pieces.x) > 0.0]
+                fitted[:, i, k] = spline(tk)
+        out = object.__new__(cls)
+        object.__setattr__(out, "times", tk)
+        object.__setattr__(out, "positions", fitted)
+        object.__setattr__(out, "_coef", np.ascontiguousarray(coef))
+        return out
 
     @classmethod
     def sampled(cls, model: Any, times: ArrayLike) -> Track:
