@@ -39,7 +39,10 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "scenario",
         metavar="SCENARIO_OR_ID",
-        help="a built-in id, a random-suite encounter (random-s1-0054) or a .toml file",
+        help=(
+            "a built-in id, a random-suite encounter (random-s1-0054), a .toml file or a "
+            "DAIDALUS .daa/.xyz encounter file"
+        ),
     )
     p.add_argument("--law", default=DEFAULT_LAW, help=f"guidance law (default {DEFAULT_LAW})")
     p.add_argument("--dt", help='step, with a unit ("0.05 s"); default: the scenario\'s')
@@ -47,6 +50,15 @@ def register(subparsers: Any) -> None:
     p.add_argument("--json", metavar="FILE", help="write the metrics as JSON")
     p.add_argument("--csv", metavar="FILE", help="write the time histories as CSV")
     p.add_argument("--animate", metavar="FILE.gif", help="write an animated GIF")
+    daa = p.add_argument_group(
+        "DAIDALUS files", "for a .daa/.xyz file only (see uavoid.io.daa_scenario)"
+    )
+    daa.add_argument("--rp", help='protected radius, with a unit (default "0.66 nmi", DTHR)')
+    daa.add_argument("--turn-rate", help='turn-rate limit, with a unit (default "3 deg/s")')
+    daa.add_argument(
+        "--goal-after",
+        help='flight time from the ownship\'s last record to the goal (default "180 s")',
+    )
     p.set_defaults(func=run)
 
 
@@ -106,10 +118,46 @@ def _out(path: str | None, option: str) -> Path | None:
     return p
 
 
+_DAA_OPTIONS = (
+    ("rp", "--rp", "length", "safety_radius"),
+    ("turn_rate", "--turn-rate", "angular_rate", "max_turn_rate"),
+    ("goal_after", "--goal-after", "time", "goal_after"),
+)
+
+
+def _scenario(args: argparse.Namespace) -> Any:
+    """The scenario to fly: a DAIDALUS file with the DAA options, or any other."""
+    from uavoid.errors import ScenarioError
+    from uavoid.io.daa_scenario import load_daa
+    from uavoid.io.scenario_file import load_scenario
+
+    given = {o: getattr(args, a) for a, o, _, _ in _DAA_OPTIONS if getattr(args, a) is not None}
+    if Path(args.scenario).suffix.lower() not in (".daa", ".xyz"):
+        if given:
+            option, value = next(iter(given.items()))
+            raise InputError("only for a DAIDALUS .daa/.xyz file", field=option, value=value)
+        return load_scenario(args.scenario)
+    parameters: dict[str, float] = {}
+    for attr, option, dimension, key in _DAA_OPTIONS:
+        text = getattr(args, attr)
+        if text is None:
+            continue
+        value = parse_quantity(text, dimension, field=option)
+        if value < 0 or (value == 0 and key != "goal_after"):
+            raise InputError("must be positive", field=option, value=text)
+        parameters[key] = value
+    try:
+        return load_daa(args.scenario, **parameters)
+    except ScenarioError as err:
+        named = {key: o for _, o, _, key in _DAA_OPTIONS}.get(err.field or "")
+        if named is None:
+            raise
+        raise InputError(err.message, field=named, value=given.get(named)) from None
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``uavoid run``; returns the exit status."""
     from uavoid.guidance import make_law
-    from uavoid.io.scenario_file import load_scenario
     from uavoid.plot import Trace
     from uavoid.sim import simulate
     from uavoid.study.paper import load_builtin_laws
@@ -125,7 +173,7 @@ def run(args: argparse.Namespace) -> int:
     if outs["animate"] is not None and outs["animate"].suffix.lower() != ".gif":
         raise InputError("the animation is a GIF: use a .gif name", field="--animate",
                          value=args.animate)  # fmt: skip
-    scenario = load_scenario(args.scenario)
+    scenario = _scenario(args)
     load_builtin_laws()
     law = make_law(args.law)
     try:

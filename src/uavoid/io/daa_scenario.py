@@ -1,0 +1,253 @@
+"""A DAIDALUS encounter file flown as a scenario (``uavoid run FILE.daa``).
+
+:func:`daa_scenario` turns a recorded encounter (:func:`uavoid.io.daa.read_daa`)
+into a :class:`~uavoid.scenario.Scenario` that a guidance law can fly. What a
+file does not say is chosen as a detect-and-avoid engineer would, and each
+choice is a parameter:
+
+- **Frame.** One fixed plane for the whole encounter, with the ownship's first
+  position at the origin: for a ``.daa`` file every latitude and longitude is
+  projected orthographically onto the plane tangent to DAIDALUS's sphere at
+  the ownship's first position (:func:`~uavoid.io.daa.project_orthographic`;
+  the reader's own projection moves with the ownship, which a flight cannot
+  use); a ``.xyz`` file's sx, sy are shifted by the ownship's first position.
+  Model time 0 is the file's first time.
+- **Horizontal only.** The guidance laws are horizontal: every traffic
+  aircraft is an intruder whatever its altitude, and vertical speeds are not
+  used. A file whose traffic is vertically separated is flown as if it were
+  not; leave such aircraft out of the file to fly without them.
+- **The ownship** starts on its first recorded state: position, course and
+  ground speed, flown at that constant speed (what the law assumes). Its later
+  recorded states are its unmitigated flight, which the law replaces.
+- **The goal** is where that unmitigated flight leads: the ownship's last
+  recorded position, moved ``goal_after`` (180 s, the look-ahead of DAIDALUS's
+  DO-365 configurations) further along its last course at its last ground
+  speed (on the great circle, for a ``.daa`` file). It arrives within
+  ``goal_tolerance`` (100 ft, as the random suite).
+- **Intruders.** An aircraft recorded at two or more times replays its
+  positions as a :class:`~uavoid.motion.Track` (before its first and after its
+  last record it flies straight on): with five records or more, by default
+  (``smoothing``), a smoothing spline whose smoothness generalised
+  cross-validation chooses (:meth:`~uavoid.motion.Track.smoothed`), because
+  recorded positions are rounded (a ``.daa`` file's 1e-6 deg is 0.1 m) or noisy
+  and the interpolating spline through them has lateral accelerations a law
+  takes for manoeuvres; otherwise the cubic spline through them. One
+  recorded once flies straight from that state (its velocity as written,
+  projected by DAIDALUS's 10 s great-circle difference for a ``.daa`` file). A
+  guidance law reads an intruder's state at the current time only, never its
+  future records.
+- **Limits.** The protected radius is DAIDALUS's DO-365 well-clear distance
+  threshold, DTHR = 0.66 nmi (``safety_radius``), the turn-rate limit its
+  3 deg/s (``max_turn_rate``), the step 0.1 s and the time limit three times
+  the straight flight to the goal.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from uavoid.errors import DaaFormatError, ScenarioError
+from uavoid.io.daa import (
+    EARTH_RADIUS,
+    VELOCITY_STEP,
+    DaaEncounter,
+    _great_circle_destination,
+    project_orthographic,
+    read_daa,
+)
+from uavoid.motion import Straight, Track
+from uavoid.scenario import Intruder, Scenario
+from uavoid.units import DEG, FT, NMI
+
+__all__ = ["DAA_GOAL_AFTER", "DAA_SAFETY_RADIUS", "DAA_TURN_RATE", "daa_scenario", "load_daa"]
+
+DAA_SAFETY_RADIUS = 0.66 * NMI
+"""m: DO-365's horizontal well-clear threshold DTHR (DAIDALUS's DO_365A/B configurations)."""
+DAA_TURN_RATE = 3.0 * DEG
+"""rad/s: the turn rate of DAIDALUS's DO-365 configurations (a standard-rate turn)."""
+DAA_GOAL_AFTER = 180.0
+"""s: the goal's flight time past the ownship's last record (DAIDALUS's look-ahead)."""
+
+
+def _fixed_frame(enc: DaaEncounter, own0: int) -> tuple[NDArray, NDArray]:
+    """Every row's position and velocity (east, north) in the encounter's fixed plane."""
+    if enc.geodetic:
+        assert enc.latitude is not None and enc.longitude is not None
+        lat, lon = enc.latitude, enc.longitude
+        lat0, lon0 = lat[own0], lon[own0]
+        east, north = project_orthographic(lat, lon, lat0, lon0, EARTH_RADIUS)
+        ve, vn = enc.local_velocity[:, 0], enc.local_velocity[:, 1]
+        lat2, lon2 = _great_circle_destination(
+            lat, lon, np.arctan2(ve, vn), np.hypot(ve, vn) * VELOCITY_STEP, EARTH_RADIUS
+        )
+        east2, north2 = project_orthographic(lat2, lon2, lat0, lon0, EARTH_RADIUS)
+        pos = np.stack([east, north], axis=-1)
+        vel = np.stack([east2 - east, north2 - north], axis=-1) / VELOCITY_STEP
+        return pos, vel
+    return enc.position[:, :2] - enc.position[own0, :2], enc.velocity[:, :2].copy()
+
+
+def daa_scenario(
+    enc: DaaEncounter,
+    *,
+    safety_radius: float = DAA_SAFETY_RADIUS,
+    max_turn_rate: float = DAA_TURN_RATE,
+    goal_after: float = DAA_GOAL_AFTER,
+    dt: float = 0.1,
+    goal_tolerance: float = 100 * FT,
+    smoothing: bool = True,
+    name: str | None = None,
+) -> Scenario:
+    """The scenario of a recorded DAIDALUS encounter (see the module docstring).
+
+    Parameters
+    ----------
+    enc : DaaEncounter
+        The encounter, as :func:`uavoid.io.daa.read_daa` reads it.
+    safety_radius : float
+        Protected radius Rp, m (default DTHR, 0.66 nmi).
+    max_turn_rate : float
+        Turn-rate limit C, rad/s (default 3 deg/s).
+    goal_after : float
+        Flight time, s, from the ownship's last record to the goal (>= 0).
+    dt : float
+        Step, s.
+    goal_tolerance : float
+        Radius around the goal that counts as arrived, m.
+    smoothing : bool
+        Fit a track of five records or more by a smoothing spline (True) or
+        interpolate it (False).
+    name : str, optional
+        The scenario's name (default: the file's stem, or ``"daa"``).
+
+    Returns
+    -------
+    Scenario
+        ``display_units`` nmi; ``content`` holds the file's SHA-256 and these
+        parameters.
+
+    Raises
+    ------
+    DaaFormatError
+        Naming the file, line and column, when the ownship does not move at its
+        first record or the file has no traffic.
+    ScenarioError
+        Naming the parameter, when a parameter is not valid.
+
+    Examples
+    --------
+    >>> from uavoid.io.daa import parse_daa
+    >>> enc = parse_daa('''NAME sx sy sz trk gs vs time
+    ... [none] [nmi] [nmi] [ft] [deg] [knot] [fpm] [s]
+    ... Ownship 0.0 0.0 5000 90 120 0 0
+    ... Intruder 4.0 0.0 5000 270 120 0 0''')
+    >>> s = daa_scenario(enc)
+    >>> s.goal.round(3).tolist(), s.intruders[0].motion.name
+    ([11112.0, 0.0], 'straight')
+    """
+    if not (isinstance(goal_after, int | float) and math.isfinite(goal_after)):
+        raise ScenarioError("must be a finite number of seconds", field="goal_after",
+                            value=goal_after)  # fmt: skip
+    if goal_after < 0.0:
+        raise ScenarioError("must be >= 0", field="goal_after", value=goal_after)
+    source = enc.source
+
+    def error(message: str, row: int, column: str | None) -> DaaFormatError:
+        return DaaFormatError(message, field=column, source=source, line=int(enc.line[row]))
+
+    own0 = int(enc.ownship[0])
+    own_id = int(enc.aircraft[own0])
+    pos, vel = _fixed_frame(enc, own0)
+    speed = float(np.hypot(*enc.local_velocity[own0, :2]))
+    if not speed > 0.0:
+        raise error("the ownship must move at its first record to be flown", own0, "gs")
+    heading = math.atan2(float(vel[own0, 1]), float(vel[own0, 0]))
+
+    # the goal: the last record, flown on for goal_after along the last course
+    own_rows = np.flatnonzero(enc.aircraft == own_id)
+    last = int(own_rows[-1])
+    if enc.geodetic:
+        assert enc.latitude is not None and enc.longitude is not None
+        ve, vn = enc.local_velocity[last, 0], enc.local_velocity[last, 1]
+        lat2, lon2 = _great_circle_destination(
+            enc.latitude[last], enc.longitude[last], np.arctan2(ve, vn),
+            np.hypot(ve, vn) * goal_after, EARTH_RADIUS,
+        )  # fmt: skip
+        goal = np.array(
+            project_orthographic(lat2, lon2, enc.latitude[own0], enc.longitude[own0]), dtype=float
+        )
+    else:
+        goal = pos[last] + vel[last] * goal_after
+
+    t0 = float(enc.time[0])
+    row_time = enc.time[enc.step]
+    intruders = []
+    for k, aircraft_name in enumerate(enc.names):
+        if k == own_id:
+            continue
+        rows = np.flatnonzero(enc.aircraft == k)
+        if rows.size >= 2:
+            smooth = smoothing and rows.size >= 5
+            make = Track.smoothed if smooth else Track
+            motion: Track | Straight = make(row_time[rows] - t0, pos[rows])
+            spec = {"model": "track", "records": int(rows.size), "smoothed": smooth}
+        else:
+            r = int(rows[0])
+            v = vel[r]
+            start = pos[r] - v * (row_time[r] - t0)
+            motion = Straight(start, math.atan2(float(v[1]), float(v[0])), float(np.hypot(*v)))
+            spec = {"model": "straight", "records": 1}
+        spec["line"] = int(enc.line[rows[0]])
+        intruders.append(Intruder(aircraft_name, motion, spec))
+    if not intruders:
+        raise error("no traffic: the file lists only the ownship", own0, None)
+
+    distance = float(np.hypot(*goal))
+    digest = None
+    if source is not None and Path(source).is_file():
+        digest = hashlib.sha256(Path(source).read_bytes()).hexdigest()
+    stem = Path(source).stem if source else "daa"
+    return Scenario(
+        name=name or stem,
+        description=(
+            f"DAIDALUS encounter {source or '<text>'}: ownship {enc.names[own_id]!r} and "
+            f"{len(intruders)} traffic aircraft, flown horizontally"
+        ),
+        display_units="nmi",
+        dt=dt,
+        max_time=max(3.0 * distance / speed, 10.0 * dt, 60.0),
+        position=np.zeros(2),
+        heading=heading,
+        speed=speed,
+        max_turn_rate=max_turn_rate,
+        goal=goal,
+        goal_tolerance=goal_tolerance,
+        safety_radius=safety_radius,
+        intruders=tuple(intruders),
+        source=source,
+        content={
+            "daa": {"source": stem, "sha256": digest, "ownship": enc.names[own_id]},
+            "safety_radius": safety_radius,
+            "max_turn_rate": max_turn_rate,
+            "goal_after": goal_after,
+            "dt": dt,
+            "goal_tolerance": goal_tolerance,
+            "smoothing": smoothing,
+        },
+    )
+
+
+def load_daa(path: str | Path, **parameters: float | bool) -> Scenario:
+    """:func:`daa_scenario` of the file ``path`` (:func:`~uavoid.io.daa.read_daa`).
+
+    Raises
+    ------
+    DaaFormatError, ScenarioError
+        As :func:`~uavoid.io.daa.read_daa` and :func:`daa_scenario`.
+    """
+    return daa_scenario(read_daa(path), **parameters)  # type: ignore[arg-type]

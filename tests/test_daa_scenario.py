@@ -1,0 +1,158 @@
+"""Tests of uavoid.io.daa_scenario: a DAIDALUS encounter file flown as a scenario."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uavoid.cli import main
+from uavoid.errors import DaaFormatError, ScenarioError
+from uavoid.io.daa import parse_daa, read_daa
+from uavoid.io.daa_scenario import (
+    DAA_SAFETY_RADIUS,
+    DAA_TURN_RATE,
+    _fixed_frame,
+    daa_scenario,
+    load_daa,
+)
+from uavoid.motion import Straight, Track
+from uavoid.sim import simulate
+from uavoid.units import DEG, FT, KT, NMI
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "shared" / "daidalus" / "Scenarios"
+
+ONE_STEP = """NAME sx sy sz trk gs vs
+[none] [nmi] [nmi] [ft] [deg] [knot] [fpm]
+Ownship 1.0 2.0 5000 0 120 0
+Intruder 1.0 6.0 5000 180 150 0
+"""
+
+
+def test_h1_ownship_goal_and_limits() -> None:
+    s = load_daa(SCENARIOS / "H1.daa")
+    assert s.name == "H1" and s.display_units == "nmi"
+    np.testing.assert_array_equal(s.position, [0.0, 0.0])
+    assert s.heading == pytest.approx(90.0 * DEG)  # course 0 (north)
+    assert s.speed == pytest.approx(200.0 * KT)
+    assert (s.safety_radius, s.max_turn_rate) == (DAA_SAFETY_RADIUS, DAA_TURN_RATE)
+    assert s.safety_radius == pytest.approx(0.66 * NMI) and s.dt == 0.1
+    # the goal: the ownship's last record (t = 229 s), 180 s further on at 200 kt
+    enc = read_daa(SCENARIOS / "H1.daa")
+    pos, _ = _fixed_frame(enc, 0)
+    last = pos[enc.ownship[-1]]
+    assert s.goal[0] == pytest.approx(last[0], abs=1e-6)
+    # (the orthographic plane shortens 37 km of flight by 1.4e-5)
+    assert s.goal[1] - last[1] == pytest.approx(180.0 * 200.0 * KT, rel=2e-5)
+    assert s.max_time == pytest.approx(3.0 * math.hypot(*s.goal) / s.speed)
+    assert (
+        s.content["daa"]["sha256"]
+        and s.content_hash() == load_daa(SCENARIOS / "H1.daa").content_hash()
+    )
+
+
+@pytest.mark.parametrize("smoothing", [True, False])
+def test_recorded_traffic_is_replayed_in_one_fixed_plane(smoothing: bool) -> None:
+    enc = read_daa(SCENARIOS / "H1.daa")
+    s = daa_scenario(enc, smoothing=smoothing)
+    (intruder,) = s.intruders
+    assert intruder.name == "Intruder" and isinstance(intruder.motion, Track)
+    assert intruder.spec == {"model": "track", "records": 230, "smoothed": smoothing, "line": 4}
+    pos, _ = _fixed_frame(enc, 0)
+    recorded = pos[enc.aircraft == 1]
+    # clean records: the smoother (cross-validated) keeps them to a few nm
+    got = intruder.motion.position(enc.time[:, None])[:, 0]
+    np.testing.assert_allclose(got, recorded, rtol=0, atol=1e-6)
+    # 600 kt south, as written, to the 0.17 % by which the records' spacing
+    # (their generator's earth) differs from it; its meridian, 263 m east of the
+    # ownship's, converges on the plane at 9 mm/s
+    v = intruder.motion.velocity(100.0)[0]
+    assert v[0] == pytest.approx(-0.0086, abs=1e-3)
+    assert v[1] == pytest.approx(-600.0 * KT, rel=2e-3)
+
+
+def test_daa_and_xyz_of_the_same_encounter_give_the_same_scenario() -> None:
+    # H0_0_120 as lat/lon and as sx/sy: DAIDALUS's generator projected them about
+    # another point, so they differ by metres, not by the frame
+    a = load_daa(SCENARIOS / "H0_0_120.daa")
+    b = load_daa(SCENARIOS / "H0_0_120.xyz")
+    assert a.speed == pytest.approx(b.speed, rel=1e-6)
+    assert a.heading == pytest.approx(b.heading, abs=0.1 * DEG)
+    np.testing.assert_allclose(a.goal, b.goal, atol=20.0)
+    t = np.array([0.0, 60.0, 120.0])[:, None]
+    ma, mb = a.intruders[0].motion, b.intruders[0].motion
+    np.testing.assert_allclose(ma.position(t), mb.position(t), atol=15.0)
+    np.testing.assert_allclose(ma.velocity(t), mb.velocity(t), atol=0.1)
+
+
+def test_rounded_records_are_smoothed() -> None:
+    # a .daa file prints latitude to 1e-6 deg (0.1 m); through 1 s records the
+    # interpolating spline turns that into lateral accelerations of 0.3 m/s^2
+    t = np.arange(5.0, 115.0, 0.5)[:, None]
+    rough = load_daa(SCENARIOS / "H0_0_120.daa", smoothing=False).intruders[0].motion
+    smooth = load_daa(SCENARIOS / "H0_0_120.daa").intruders[0].motion
+    assert np.abs(rough.lateral_acceleration(t)).max() > 0.1
+    assert np.abs(smooth.lateral_acceleration(t)).max() < 2e-3
+
+
+def test_a_file_of_one_time_flies_straight() -> None:
+    s = daa_scenario(parse_daa(ONE_STEP, source=None), goal_after=100.0)
+    assert s.name == "daa" and s.heading == pytest.approx(90.0 * DEG)
+    np.testing.assert_allclose(s.goal, [0.0, 100.0 * 120.0 * KT], atol=1e-9)
+    (intruder,) = s.intruders
+    assert isinstance(intruder.motion, Straight)
+    np.testing.assert_allclose(intruder.motion.position(10.0)[0],
+                               [0.0, 4.0 * NMI - 10.0 * 150.0 * KT], atol=1e-9)  # fmt: skip
+    assert intruder.spec == {"model": "straight", "records": 1, "line": 4}
+
+
+def test_errors_name_the_line_or_the_parameter() -> None:
+    with pytest.raises(DaaFormatError, match="only the ownship") as err:
+        daa_scenario(parse_daa(ONE_STEP.rsplit("\n", 2)[0], source="x.daa"))
+    assert err.value.line == 3
+    still = ONE_STEP.replace("0 120 0", "0 0 0")
+    with pytest.raises(DaaFormatError, match="must move") as err:
+        daa_scenario(parse_daa(still, source="x.daa"))
+    assert (err.value.field, err.value.line) == ("gs", 3)
+    for key, value in (("goal_after", -1.0), ("goal_after", math.nan), ("safety_radius", 0.0),
+                       ("max_turn_rate", -1.0)):  # fmt: skip
+        with pytest.raises(ScenarioError) as serr:
+            daa_scenario(parse_daa(ONE_STEP), **{key: value})
+        assert serr.value.field == key
+
+
+@pytest.mark.parametrize("name", ["H1.daa", "H0_0_120.xyz"])
+def test_clean_recordings_are_flown_without_chattering(name: str) -> None:
+    s = load_daa(SCENARIOS / name)
+    res = simulate(s, "near-optimal", record=False)
+    assert res.arrived[0]
+    assert res.min_separation_m[0] >= s.safety_radius - 1 * FT
+    assert res.turn_rate_sign_changes[0] <= 1
+
+
+def test_cli_runs_a_daa_file(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["run", str(SCENARIOS / "H0_0_120.xyz"), "--rp", "4000 ft", "--turn-rate",
+            "3 deg/s", "--goal-after", "120 s", "--dt", "0.5 s"]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "H0_0_120" in out and "Rp = 0.6583 NM" in out and "(kept)" in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["run", "paper-head-on", "--rp", "1 nmi"], "--rp"),
+        (["run", str(SCENARIOS / "H1.daa"), "--rp", "-1 ft"], "--rp"),
+        (["run", str(SCENARIOS / "H1.daa"), "--turn-rate", "3 ft"], "--turn-rate"),
+        (["run", str(SCENARIOS / "H1.daa"), "--goal-after", "-5 s"], "--goal-after"),
+        (["run", "no-such-file.daa"], "no-such-file.daa"),
+    ],
+)
+def test_cli_errors_are_one_line(
+    argv: list[str], needle: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0], err
