@@ -47,10 +47,11 @@ def test_h1_ownship_goal_and_limits() -> None:
     # (the orthographic plane shortens 37 km of flight by 1.4e-5)
     assert s.goal[1] - last[1] == pytest.approx(180.0 * 200.0 * KT, rel=2e-5)
     assert s.max_time == pytest.approx(3.0 * math.hypot(*s.goal) / s.speed)
-    assert (
-        s.content["daa"]["sha256"]
-        and s.content_hash() == load_daa(SCENARIOS / "H1.daa").content_hash()
-    )
+    # the records, not the file's name, make its content hash
+    assert s.content_hash() == load_daa(SCENARIOS / "H1.daa").content_hash()
+    assert s.content_hash() != load_daa(SCENARIOS / "H1_SUM.daa", name="H1").content_hash()
+    one, other = parse_daa(ONE_STEP), parse_daa(ONE_STEP.replace("180 150", "180 160"))
+    assert daa_scenario(one).content_hash() != daa_scenario(other).content_hash()
 
 
 @pytest.mark.parametrize("smoothing", [True, False])

@@ -47,6 +47,7 @@ from __future__ import annotations
 import hashlib
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -128,8 +129,8 @@ def daa_scenario(
     Returns
     -------
     Scenario
-        ``display_units`` nmi; ``content`` holds the file's SHA-256 and these
-        parameters.
+        ``display_units`` nmi; ``content`` holds a SHA-256 of the records (in the
+        scenario's plane) and these parameters.
 
     Raises
     ------
@@ -150,9 +151,13 @@ def daa_scenario(
     >>> s.goal.round(3).tolist(), s.intruders[0].motion.name
     ([11112.0, 0.0], 'straight')
     """
-    if not (isinstance(goal_after, int | float) and math.isfinite(goal_after)):
-        raise ScenarioError("must be a finite number of seconds", field="goal_after",
-                            value=goal_after)  # fmt: skip
+    try:
+        goal_after = float(goal_after)
+    except (TypeError, ValueError):
+        raise ScenarioError("must be a number of seconds", field="goal_after",
+                            value=goal_after) from None  # fmt: skip
+    if not math.isfinite(goal_after):
+        raise ScenarioError("must be finite", field="goal_after", value=goal_after)
     if goal_after < 0.0:
         raise ScenarioError("must be >= 0", field="goal_after", value=goal_after)
     source = enc.source
@@ -208,9 +213,11 @@ def daa_scenario(
         raise error("no traffic: the file lists only the ownship", own0, None)
 
     distance = float(np.hypot(*goal))
-    digest = None
-    if source is not None and Path(source).is_file():
-        digest = hashlib.sha256(Path(source).read_bytes()).hexdigest()
+    # what the scenario is made of, for content_hash (a file's text or none)
+    digest = hashlib.sha256()
+    for part in (pos, vel, row_time, enc.aircraft.astype(np.int64)):
+        digest.update(np.ascontiguousarray(part, dtype=part.dtype).tobytes())
+    digest.update("\n".join(enc.names).encode())
     stem = Path(source).stem if source else "daa"
     return Scenario(
         name=name or stem,
@@ -231,7 +238,7 @@ def daa_scenario(
         intruders=tuple(intruders),
         source=source,
         content={
-            "daa": {"source": stem, "sha256": digest, "ownship": enc.names[own_id]},
+            "daa": {"records": digest.hexdigest(), "ownship": enc.names[own_id]},
             "safety_radius": safety_radius,
             "max_turn_rate": max_turn_rate,
             "goal_after": goal_after,
@@ -242,7 +249,7 @@ def daa_scenario(
     )
 
 
-def load_daa(path: str | Path, **parameters: float | bool) -> Scenario:
+def load_daa(path: str | Path, **parameters: Any) -> Scenario:
     """:func:`daa_scenario` of the file ``path`` (:func:`~uavoid.io.daa.read_daa`).
 
     Raises
@@ -250,4 +257,4 @@ def load_daa(path: str | Path, **parameters: float | bool) -> Scenario:
     DaaFormatError, ScenarioError
         As :func:`~uavoid.io.daa.read_daa` and :func:`daa_scenario`.
     """
-    return daa_scenario(read_daa(path), **parameters)  # type: ignore[arg-type]
+    return daa_scenario(read_daa(path), **parameters)
