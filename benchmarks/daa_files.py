@@ -3,12 +3,14 @@
 Each ``.daa`` / ``.xyz`` file of ``../shared/daidalus/Scenarios`` (DAIDALUS
 v2.0.4's scenarios) becomes a scenario by :func:`uavoid.io.daa_scenario.load_daa`
 (Rp = DTHR = 0.66 nmi, C = 3 deg/s, the goal 180 s past the ownship's last
-record) and is flown by ``--law`` (near-optimal) twice: with the recorded
-traffic smoothed (the default of ``uavoid run FILE.daa``) and interpolated. For
-each it prints whether the ownship arrives, its arrival time, the least
-separation in Rp and the sign changes of u, and the largest lateral acceleration
-of the traffic's replayed tracks (which is noise for every one of these files:
-their traffic flies straight). Nothing is asserted or tuned.
+record) and is flown by ``--law`` (near-optimal) three ways: as ``uavoid run
+FILE.daa`` flies it (traffic that a straight line fits to 1 m RMS flies that
+line, other traffic a smoothed track), and with every aircraft a track,
+smoothed and interpolated (``straight_tol=None``). For each it prints whether
+the ownship arrives, its arrival time, the least separation in Rp, the sign
+changes of u, the traffic's models and the largest lateral acceleration of
+their replayed tracks (noise, for every one of these files: their traffic flies
+straight). Nothing is asserted or tuned.
 
     .venv/bin/python benchmarks/daa_files.py [--law near-optimal] [--dir DIR]
 """
@@ -41,19 +43,25 @@ def main(argv: list[str] | None = None) -> int:
     if not files:
         parser.error(f"no .daa or .xyz file in {args.dir}")
     print(f"uavoid {__version__}: {args.law} on the DAIDALUS files of {args.dir}")
+    ways = {
+        "default": {},
+        "smoothed": {"straight_tol": None},
+        "interpolated": {"straight_tol": None, "smoothing": False},
+    }
     print(f"  {'file':<16} {'traffic':<12} {'arrived':>7} {'time [s]':>9} "
-          f"{'least sep':>10} {'sign ch.':>8} {'max |a| [m/s^2]':>16}")  # fmt: skip
+          f"{'least sep':>10} {'sign ch.':>8}  {'models':<8} {'max |a| [m/s^2]':>16}")  # fmt: skip
     for path in files:
-        for smoothing in (True, False):
-            s = load_daa(path, smoothing=smoothing)
+        for way, parameters in ways.items():
+            s = load_daa(path, **parameters)
             t = np.arange(0.0, s.max_time, 0.5)[:, None]
             acc = max(float(np.abs(i.motion.lateral_acceleration(t)).max()) for i in s.intruders)
+            models = ",".join(i.motion.name for i in s.intruders)
             res = simulate(s, args.law, record=False)
             print(
-                f"  {path.name:<16} {'smoothed' if smoothing else 'interpolated':<12} "
+                f"  {path.name:<16} {way:<12} "
                 f"{'yes' if res.arrived[0] else 'NO':>7} {res.arrival_time_s[0]:>9.2f} "
-                f"{res.min_separation_ratio[0]:>8.4f}Rp {res.turn_rate_sign_changes[0]:>8d} "
-                f"{acc:>16.2g}"
+                f"{res.min_separation_ratio[0]:>8.4f}Rp {res.turn_rate_sign_changes[0]:>8d}  "
+                f"{models:<8} {acc:>16.2g}"
             )
     return 0
 

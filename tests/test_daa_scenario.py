@@ -57,7 +57,7 @@ def test_h1_ownship_goal_and_limits() -> None:
 @pytest.mark.parametrize("smoothing", [True, False])
 def test_recorded_traffic_is_replayed_in_one_fixed_plane(smoothing: bool) -> None:
     enc = read_daa(SCENARIOS / "H1.daa")
-    s = daa_scenario(enc, smoothing=smoothing)
+    s = daa_scenario(enc, smoothing=smoothing, straight_tol=None)
     (intruder,) = s.intruders
     assert intruder.name == "Intruder" and isinstance(intruder.motion, Track)
     assert intruder.spec == {"model": "track", "records": 230, "smoothed": smoothing, "line": 4}
@@ -92,10 +92,32 @@ def test_rounded_records_are_smoothed() -> None:
     # a .daa file prints latitude to 1e-6 deg (0.1 m); through 1 s records the
     # interpolating spline turns that into lateral accelerations of 0.3 m/s^2
     t = np.arange(5.0, 115.0, 0.5)[:, None]
-    rough = load_daa(SCENARIOS / "H0_0_120.daa", smoothing=False).intruders[0].motion
-    smooth = load_daa(SCENARIOS / "H0_0_120.daa").intruders[0].motion
+    path = SCENARIOS / "H0_0_120.daa"
+    rough = load_daa(path, smoothing=False, straight_tol=None).intruders[0].motion
+    smooth = load_daa(path, straight_tol=None).intruders[0].motion
     assert np.abs(rough.lateral_acceleration(t)).max() > 0.1
     assert np.abs(smooth.lateral_acceleration(t)).max() < 2e-3
+
+
+@pytest.mark.parametrize(
+    ("name", "rms"),
+    [
+        ("H0_0_120.xyz", 0.0),
+        ("H0_0_120.daa", 0.039),  # the rounding of the printed latitudes
+        ("H1.daa", 0.501),  # a great circle at constant speed bends on the plane over 71 km
+    ],
+)
+def test_records_a_line_fits_fly_straight(name: str, rms: float) -> None:
+    (intruder,) = load_daa(SCENARIOS / name).intruders
+    assert isinstance(intruder.motion, Straight)
+    assert intruder.spec["model"] == "straight" and intruder.spec["records"] >= 121
+    assert intruder.spec["fit_rms_m"] == pytest.approx(rms, abs=1e-3)
+    # the sensor noise of H1_SUM is 29 m: a smoothed track
+    (noisy,) = load_daa(SCENARIOS / "H1_SUM.daa").intruders
+    assert isinstance(noisy.motion, Track) and noisy.spec["smoothed"]
+    with pytest.raises(ScenarioError) as err:
+        load_daa(SCENARIOS / name, straight_tol=-1.0)
+    assert err.value.field == "straight_tol"
 
 
 def test_a_file_of_one_time_flies_straight() -> None:
@@ -124,8 +146,8 @@ def test_errors_name_the_line_or_the_parameter() -> None:
         assert serr.value.field == key
 
 
-@pytest.mark.parametrize("name", ["H1.daa", "H0_0_120.xyz"])
-def test_clean_recordings_are_flown_without_chattering(name: str) -> None:
+@pytest.mark.parametrize("name", ["H1.daa", "C0_0_120.daa"])
+def test_recordings_of_straight_traffic_are_flown_without_chattering(name: str) -> None:
     s = load_daa(SCENARIOS / name)
     res = simulate(s, "near-optimal", record=False)
     assert res.arrived[0]

@@ -24,7 +24,11 @@ choice is a parameter:
   DO-365 configurations) further along its last course at its last ground
   speed (on the great circle, for a ``.daa`` file). It arrives within
   ``goal_tolerance`` (100 ft, as the random suite).
-- **Intruders.** An aircraft recorded at two or more times replays its
+- **Intruders.** An aircraft whose records (three or more) a straight line at
+  constant speed fits to within 1 m root-mean-square (``straight_tol``; the
+  rounding of a ``.daa`` file is 0.1 m) flies that line, a
+  :class:`~uavoid.motion.Straight` intruder, as DAIDALUS projects its traffic.
+  Any other aircraft recorded at two or more times replays its
   positions as a :class:`~uavoid.motion.Track` (before its first and after its
   last record it flies straight on): with five records or more, by default
   (``smoothing``), a smoothing spline whose smoothness generalised
@@ -34,8 +38,9 @@ choice is a parameter:
   takes for manoeuvres; otherwise the cubic spline through them. One
   recorded once flies straight from that state (its velocity as written,
   projected by DAIDALUS's 10 s great-circle difference for a ``.daa`` file). A
-  guidance law reads an intruder's state at the current time only, never its
-  future records.
+  guidance law reads an intruder's state at the current time only, but the
+  fits use every record, later ones too: a replay's smoother, not a real-time
+  tracker.
 - **Limits.** The protected radius is DAIDALUS's DO-365 well-clear distance
   threshold, DTHR = 0.66 nmi (``safety_radius``), the turn-rate limit its
   3 deg/s (``max_turn_rate``), the step 0.1 s and the time limit three times
@@ -93,6 +98,18 @@ def _fixed_frame(enc: DaaEncounter, own0: int) -> tuple[NDArray, NDArray]:
     return enc.position[:, :2] - enc.position[own0, :2], enc.velocity[:, :2].copy()
 
 
+def _straight_fit(
+    t: NDArray, p: NDArray, tol: float | None
+) -> tuple[NDArray, NDArray, float] | None:
+    """The least-squares line ``p0 + v t`` through >= 3 records, if it fits within ``tol``."""
+    if tol is None or t.size < 3:
+        return None
+    design = np.stack([np.ones_like(t), t], axis=-1)
+    coef, *_ = np.linalg.lstsq(design, p, rcond=None)
+    rms = float(np.sqrt(np.mean(np.sum((design @ coef - p) ** 2, axis=-1))))
+    return (coef[0], coef[1], rms) if rms <= tol else None
+
+
 def daa_scenario(
     enc: DaaEncounter,
     *,
@@ -102,6 +119,7 @@ def daa_scenario(
     dt: float = 0.1,
     goal_tolerance: float = 100 * FT,
     smoothing: bool = True,
+    straight_tol: float | None = 1.0,
     name: str | None = None,
 ) -> Scenario:
     """The scenario of a recorded DAIDALUS encounter (see the module docstring).
@@ -123,6 +141,10 @@ def daa_scenario(
     smoothing : bool
         Fit a track of five records or more by a smoothing spline (True) or
         interpolate it (False).
+    straight_tol : float or None
+        An aircraft recorded at three times or more whose records a straight
+        line at constant speed fits to within this root-mean-square distance, m
+        (1 m), flies that line (None: never).
     name : str, optional
         The scenario's name (default: the file's stem, or ``"daa"``).
 
@@ -160,6 +182,9 @@ def daa_scenario(
         raise ScenarioError("must be finite", field="goal_after", value=goal_after)
     if goal_after < 0.0:
         raise ScenarioError("must be >= 0", field="goal_after", value=goal_after)
+    if straight_tol is not None and not (math.isfinite(straight_tol) and straight_tol >= 0.0):
+        raise ScenarioError("must be finite and >= 0, or None", field="straight_tol",
+                            value=straight_tol)  # fmt: skip
     source = enc.source
 
     def error(message: str, row: int, column: str | None) -> DaaFormatError:
@@ -196,10 +221,16 @@ def daa_scenario(
         if k == own_id:
             continue
         rows = np.flatnonzero(enc.aircraft == k)
-        if rows.size >= 2:
+        straight = _straight_fit(row_time[rows] - t0, pos[rows], straight_tol)
+        if straight is not None:
+            start, velocity, rms = straight
+            heading_k = math.atan2(float(velocity[1]), float(velocity[0]))
+            motion: Track | Straight = Straight(start, heading_k, float(np.hypot(*velocity)))
+            spec = {"model": "straight", "records": int(rows.size), "fit_rms_m": rms}
+        elif rows.size >= 2:
             smooth = smoothing and rows.size >= 5
             make = Track.smoothed if smooth else Track
-            motion: Track | Straight = make(row_time[rows] - t0, pos[rows])
+            motion = make(row_time[rows] - t0, pos[rows])
             spec = {"model": "track", "records": int(rows.size), "smoothed": smooth}
         else:
             r = int(rows[0])
@@ -245,6 +276,7 @@ def daa_scenario(
             "dt": dt,
             "goal_tolerance": goal_tolerance,
             "smoothing": smoothing,
+            "straight_tol": straight_tol,
         },
     )
 
