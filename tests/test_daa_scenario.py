@@ -155,6 +155,15 @@ def test_recordings_of_straight_traffic_are_flown_without_chattering(name: str) 
     assert res.turn_rate_sign_changes[0] <= 1
 
 
+def test_cli_straight_tol_flies_noisy_straight_traffic_straight(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    argv = ["run", str(SCENARIOS / "H1_SUM.daa"), "--straight-tol", "30 m", "--dt", "0.5 s"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "(kept)" in out and "u sign changes        1" in out
+
+
 def test_cli_runs_a_daa_file(capsys: pytest.CaptureFixture[str]) -> None:
     argv = ["run", str(SCENARIOS / "H0_0_120.xyz"), "--rp", "4000 ft", "--turn-rate",
             "3 deg/s", "--goal-after", "120 s", "--dt", "0.5 s"]  # fmt: skip
@@ -170,6 +179,7 @@ def test_cli_runs_a_daa_file(capsys: pytest.CaptureFixture[str]) -> None:
         (["run", str(SCENARIOS / "H1.daa"), "--rp", "-1 ft"], "--rp"),
         (["run", str(SCENARIOS / "H1.daa"), "--turn-rate", "3 ft"], "--turn-rate"),
         (["run", str(SCENARIOS / "H1.daa"), "--goal-after", "-5 s"], "--goal-after"),
+        (["run", str(SCENARIOS / "H1.daa"), "--straight-tol", "-1 m"], "--straight-tol"),
         (["run", "no-such-file.daa"], "no-such-file.daa"),
     ],
 )

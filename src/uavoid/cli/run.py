@@ -59,6 +59,10 @@ def register(subparsers: Any) -> None:
         "--goal-after",
         help='flight time from the ownship\'s last record to the goal (default "180 s")',
     )
+    daa.add_argument(
+        "--straight-tol",
+        help='traffic whose records a straight line fits to this RMS flies it (default "1 m")',
+    )
     p.set_defaults(func=run)
 
 
@@ -122,6 +126,7 @@ _DAA_OPTIONS = (
     ("rp", "--rp", "length", "safety_radius"),
     ("turn_rate", "--turn-rate", "angular_rate", "max_turn_rate"),
     ("goal_after", "--goal-after", "time", "goal_after"),
+    ("straight_tol", "--straight-tol", "length", "straight_tol"),
 )
 
 
@@ -143,7 +148,7 @@ def _scenario(args: argparse.Namespace) -> Any:
         if text is None:
             continue
         value = parse_quantity(text, dimension, field=option)
-        if value < 0 or (value == 0 and key != "goal_after"):
+        if value < 0 or (value == 0 and key not in ("goal_after", "straight_tol")):
             raise InputError("must be positive", field=option, value=text)
         parameters[key] = value
     try:
