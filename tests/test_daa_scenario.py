@@ -18,6 +18,7 @@ from uavoid.io.daa_scenario import (
     daa_scenario,
     load_daa,
 )
+from uavoid.io.scenario_file import load_scenario
 from uavoid.motion import Straight, Track
 from uavoid.sim import simulate
 from uavoid.units import DEG, FT, KT, NMI
@@ -162,6 +163,19 @@ def test_cli_straight_tol_flies_noisy_straight_traffic_straight(
     assert main(argv) == 0
     out = capsys.readouterr().out
     assert "(kept)" in out and "u sign changes        1" in out
+
+
+def test_every_command_reads_a_daa_file_by_its_suffix(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    s = load_scenario(str(SCENARIOS / "H0_0_120.daa"))
+    assert s.content_hash() == load_daa(SCENARIOS / "H0_0_120.daa").content_hash()
+    files = f"{SCENARIOS / 'H0_0_120.xyz'},{SCENARIOS / 'C1_0_120.daa'}"
+    argv = ["compare", "--scenarios", files, "--laws", "near-optimal", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    assert "2/2" in capsys.readouterr().out
+    with pytest.raises(DaaFormatError):
+        load_scenario(str(tmp_path / "campaign.csv.daa"))
 
 
 def test_cli_runs_a_daa_file(capsys: pytest.CaptureFixture[str]) -> None:

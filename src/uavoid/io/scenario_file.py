@@ -188,8 +188,10 @@ def load_scenario(path_or_id: str | os.PathLike[str]) -> Scenario:
         encounter of the random suite by the name ``uavoid compare`` prints
         (``random-s<seed>-<index>``, as :func:`uavoid.suite.random_suite` with its
         default parameters makes it, index at most 99,999; a file of that name is
-        read instead), or the path of a scenario file. A string that is a built-in
-        id is the built-in, even if a file of that name exists.
+        read instead), or the path of a scenario file: TOML, or a DAIDALUS
+        ``.daa``/``.xyz`` encounter file by its suffix
+        (:func:`uavoid.io.daa_scenario.load_daa`, its defaults). A string that is
+        a built-in id is the built-in, even if a file of that name exists.
 
     Returns
     -------
@@ -200,6 +202,8 @@ def load_scenario(path_or_id: str | os.PathLike[str]) -> Scenario:
     ScenarioError
         If the file cannot be read or is not a valid scenario (see the module
         docstring).
+    DaaFormatError
+        If a ``.daa``/``.xyz`` file is not a valid encounter file.
 
     Examples
     --------
@@ -229,6 +233,10 @@ def load_scenario(path_or_id: str | os.PathLike[str]) -> Scenario:
         path = Path(path_or_id)
     else:
         path = Path(path_or_id)
+    if path.suffix.lower() in (".daa", ".xyz"):
+        from uavoid.io.daa_scenario import load_daa  # (it builds on this module's package)
+
+        return load_daa(path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
