@@ -148,8 +148,10 @@ def _scenario(args: argparse.Namespace) -> Any:
         if text is None:
             continue
         value = parse_quantity(text, dimension, field=option)
-        if value < 0 or (value == 0 and key not in ("goal_after", "straight_tol")):
-            raise InputError("must be positive", field=option, value=text)
+        zero_ok = key in ("goal_after", "straight_tol")
+        if value < 0 or (value == 0 and not zero_ok):
+            raise InputError("must be >= 0" if zero_ok else "must be positive", field=option,
+                             value=text)  # fmt: skip
         parameters[key] = value
     try:
         return load_daa(args.scenario, **parameters)
