@@ -20,6 +20,25 @@ from uavoid.motion.integrated import FloatArray, checked_time
 __all__ = ["Track"]
 
 
+def _checked_records(
+    times: ArrayLike, positions: ArrayLike, *, minimum: int
+) -> tuple[FloatArray, FloatArray]:
+    """Sample times (strictly increasing, at least ``minimum``) and positions ``(m, n, 2)``."""
+    tk = strictly_increasing_times(times, "times", minimum=minimum)
+    pos = np.asarray(positions, dtype=float)
+    if pos.ndim == 2:
+        pos = pos[:, None, :]
+    if pos.ndim != 3 or pos.shape[0] != tk.size or pos.shape[2] != 2:
+        raise InputError(
+            f"expected shape ({tk.size}, 2) or ({tk.size}, n, 2), got {np.shape(positions)}",
+            field="positions",
+        )
+    bad = ~np.isfinite(pos)
+    if bad.any():
+        raise InputError("must be finite", field="positions", value=float(pos[bad][0]))
+    return tk, pos
+
+
 @register_motion("track")
 @dataclass(frozen=True, eq=False)
 class Track:
@@ -69,18 +88,7 @@ class Track:
     _coef: FloatArray = dataclasses.field(repr=False)  # (4, m-1, n, 2) cubic in t - t_j
 
     def __init__(self, times: ArrayLike, positions: ArrayLike) -> None:
-        tk = strictly_increasing_times(times, "times", minimum=2)
-        pos = np.asarray(positions, dtype=float)
-        if pos.ndim == 2:
-            pos = pos[:, None, :]
-        if pos.ndim != 3 or pos.shape[0] != tk.size or pos.shape[2] != 2:
-            raise InputError(
-                f"expected shape ({tk.size}, 2) or ({tk.size}, n, 2), got {np.shape(positions)}",
-                field="positions",
-            )
-        bad = ~np.isfinite(pos)
-        if bad.any():
-            raise InputError("must be finite", field="positions", value=float(pos[bad][0]))
+        tk, pos = _checked_records(times, positions, minimum=2)
         spline = CubicSpline(tk, pos, axis=0, bc_type="not-a-knot")
         object.__setattr__(self, "times", tk)
         object.__setattr__(self, "positions", pos)
@@ -169,17 +177,16 @@ class Track:
         >>> round(float(np.abs(Track.smoothed(t, p).lateral_acceleration(ts)).max()), 2)
         0.01
         """
-        tk = strictly_increasing_times(times, "times", minimum=5)
-        raw = cls(tk, positions)
+        tk, pos = _checked_records(times, positions, minimum=5)
         if lam is not None:
             lam = float(lam)
             if not (np.isfinite(lam) and lam >= 0.0):
                 raise InputError("must be finite and >= 0", field="lam", value=lam)
-        coef = np.empty_like(raw._coef)
-        fitted = np.empty_like(raw.positions)
-        for i in range(raw.n):
+        coef = np.empty((4, tk.size - 1, *pos.shape[1:]))
+        fitted = np.empty_like(pos)
+        for i in range(pos.shape[1]):
             for k in range(2):
-                spline = make_smoothing_spline(tk, raw.positions[:, i, k], lam=lam)
+                spline = make_smoothing_spline(tk, pos[:, i, k], lam=lam)
                 pieces = PPoly.from_spline(spline)
                 coef[:, :, i, k] = pieces.c[:, np.diff(pieces.x) > 0.0]
                 fitted[:, i, k] = spline(tk)
