@@ -1567,10 +1567,11 @@ class NearOptimal:
             m_b = self._manoeuvring[rows][idx[:, None], owner[:, base]]
             w_b = wave.omega[idx[:, None], owner[:, base]]
             amp_b = wave.amp[idx[:, None], owner[:, base]]
-            swing = math.radians(prm.slow_weave_deg) * w_b * np.sqrt(np.sum(v_b * v_b, -1))
+            speed2_b = np.sum(v_b * v_b, axis=-1)
+            swing = math.radians(prm.slow_weave_deg) * w_b * np.sqrt(speed2_b)
             steady_b = (~m_b & (w_b == 0.0)) | ((w_b > 0.0) & (np.abs(amp_b) <= swing))
             slow &= valid[:, base] & (straight_edge[:, base] | steady_b)
-            slow &= np.sum(v_b * v_b, axis=-1) > _MIN_SPEED**2
+            slow &= speed2_b > _MIN_SPEED**2
         else:
             slow = np.zeros((n, base.size), dtype=bool)
         if beyond and slow.any():
