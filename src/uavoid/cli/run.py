@@ -133,27 +133,22 @@ _DAA_OPTIONS = (
 def _scenario(args: argparse.Namespace) -> Any:
     """The scenario to fly: a DAIDALUS file with the DAA options, or any other."""
     from uavoid.errors import ScenarioError
+    from uavoid.io.daa import DAA_SUFFIXES
     from uavoid.io.daa_scenario import load_daa
     from uavoid.io.scenario_file import load_scenario
 
     given = {o: getattr(args, a) for a, o, _, _ in _DAA_OPTIONS if getattr(args, a) is not None}
-    if Path(args.scenario).suffix.lower() not in (".daa", ".xyz"):
+    if Path(args.scenario).suffix.lower() not in DAA_SUFFIXES:
         if given:
             option, value = next(iter(given.items()))
             raise InputError("only for a DAIDALUS .daa/.xyz file", field=option, value=value)
         return load_scenario(args.scenario)
-    parameters: dict[str, float] = {}
-    for attr, option, dimension, key in _DAA_OPTIONS:
-        text = getattr(args, attr)
-        if text is None:
-            continue
-        value = parse_quantity(text, dimension, field=option)
-        zero_ok = key in ("goal_after", "straight_tol")
-        if value < 0 or (value == 0 and not zero_ok):
-            raise InputError("must be >= 0" if zero_ok else "must be positive", field=option,
-                             value=text)  # fmt: skip
-        parameters[key] = value
-    try:
+    parameters = {
+        key: parse_quantity(given[option], dimension, field=option)
+        for _, option, dimension, key in _DAA_OPTIONS
+        if option in given
+    }
+    try:  # (the scenario checks the values and names the parameter: the option here)
         return load_daa(args.scenario, **parameters)
     except ScenarioError as err:
         named = {key: o for _, o, _, key in _DAA_OPTIONS}.get(err.field or "")

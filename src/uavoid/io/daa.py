@@ -59,9 +59,11 @@ from uavoid.scenario import MAX_LENGTH, MAX_SPEED
 from uavoid.units import DIMENSIONS, unit_factor
 
 __all__ = [
+    "DAA_SUFFIXES",
     "EARTH_RADIUS",
     "VELOCITY_STEP",
     "DaaEncounter",
+    "advance_projected",
     "parse_daa",
     "project_orthographic",
     "read_daa",
@@ -71,6 +73,8 @@ EARTH_RADIUS = 1852.0 * 60.0 * 180.0 / math.pi
 """Radius of DAIDALUS's spherical earth, m: one nautical mile per arc-minute."""
 VELOCITY_STEP = 10.0
 """Time step of DAIDALUS's projected-velocity difference, s."""
+DAA_SUFFIXES = (".daa", ".xyz")
+"""File suffixes read as DAIDALUS encounter files where a scenario is asked for."""
 
 # canonical column -> accepted header spellings (lower case)
 _ALIASES: dict[str, tuple[str, ...]] = {
@@ -255,6 +259,21 @@ def _great_circle_destination(
     lat2 = np.arcsin(np.clip(sin_lat * cos_d + cos_lat * sin_d * np.cos(course), -1.0, 1.0))
     lon2 = lon + np.arctan2(np.sin(course) * sin_d * cos_lat, cos_d - sin_lat * np.sin(lat2))
     return lat2, lon2
+
+
+def advance_projected(
+    lat: NDArray, lon: NDArray, course: NDArray, distance: NDArray, lat0: NDArray, lon0: NDArray
+) -> tuple[NDArray, NDArray]:
+    """The end of a great-circle path, projected (east, north, m).
+
+    The path is ``distance`` m long, leaving ``(lat, lon)`` (rad) on ``course``
+    (rad, clockwise from north); its end is projected onto the plane tangent at
+    ``(lat0, lon0)`` (:func:`project_orthographic`). DAIDALUS's projected
+    velocity is this end, ``gs *`` :data:`VELOCITY_STEP` out, less the
+    projected start, over :data:`VELOCITY_STEP`.
+    """
+    lat2, lon2 = _great_circle_destination(lat, lon, course, distance)
+    return project_orthographic(lat2, lon2, lat0, lon0)
 
 
 def read_daa(path: str | Path) -> DaaEncounter:
@@ -584,8 +603,7 @@ def parse_daa(text: str, *, source: str | None = None) -> DaaEncounter:
             )
         lat0, lon0 = lat[ownship][step], lon[ownship][step]
         east, north = project_orthographic(lat, lon, lat0, lon0)
-        lat2, lon2 = _great_circle_destination(lat, lon, course, speed * VELOCITY_STEP)
-        east2, north2 = project_orthographic(lat2, lon2, lat0, lon0)
+        east2, north2 = advance_projected(lat, lon, course, speed * VELOCITY_STEP, lat0, lon0)
         position = np.stack([east, north, up], axis=-1)
         velocity = np.stack(
             [(east2 - east) / VELOCITY_STEP, (north2 - north) / VELOCITY_STEP, vup], axis=-1

@@ -59,10 +59,9 @@ from numpy.typing import NDArray
 
 from uavoid.errors import DaaFormatError, ScenarioError
 from uavoid.io.daa import (
-    EARTH_RADIUS,
     VELOCITY_STEP,
     DaaEncounter,
-    _great_circle_destination,
+    advance_projected,
     project_orthographic,
     read_daa,
 )
@@ -86,12 +85,10 @@ def _fixed_frame(enc: DaaEncounter, own0: int) -> tuple[NDArray, NDArray]:
         assert enc.latitude is not None and enc.longitude is not None
         lat, lon = enc.latitude, enc.longitude
         lat0, lon0 = lat[own0], lon[own0]
-        east, north = project_orthographic(lat, lon, lat0, lon0, EARTH_RADIUS)
+        east, north = project_orthographic(lat, lon, lat0, lon0)
         ve, vn = enc.local_velocity[:, 0], enc.local_velocity[:, 1]
-        lat2, lon2 = _great_circle_destination(
-            lat, lon, np.arctan2(ve, vn), np.hypot(ve, vn) * VELOCITY_STEP, EARTH_RADIUS
-        )
-        east2, north2 = project_orthographic(lat2, lon2, lat0, lon0, EARTH_RADIUS)
+        course, step = np.arctan2(ve, vn), np.hypot(ve, vn) * VELOCITY_STEP
+        east2, north2 = advance_projected(lat, lon, course, step, lat0, lon0)
         pos = np.stack([east, north], axis=-1)
         vel = np.stack([east2 - east, north2 - north], axis=-1) / VELOCITY_STEP
         return pos, vel
@@ -100,7 +97,7 @@ def _fixed_frame(enc: DaaEncounter, own0: int) -> tuple[NDArray, NDArray]:
 
 def _straight_fit(
     t: NDArray, p: NDArray, tol: float | None
-) -> tuple[NDArray, NDArray, float] | None:
+) -> tuple[NDArray, NDArray, float | None] | None:
     """The least-squares line ``p0 + v t`` through >= 3 records, if it fits within ``tol``."""
     if tol is None or t.size < 3:
         return None
@@ -183,8 +180,7 @@ def daa_scenario(
     if goal_after < 0.0:
         raise ScenarioError("must be >= 0", field="goal_after", value=goal_after)
     if straight_tol is not None and not (math.isfinite(straight_tol) and straight_tol >= 0.0):
-        raise ScenarioError("must be finite and >= 0, or None", field="straight_tol",
-                            value=straight_tol)  # fmt: skip
+        raise ScenarioError("must be finite and >= 0", field="straight_tol", value=straight_tol)
     source = enc.source
 
     def error(message: str, row: int, column: str | None) -> DaaFormatError:
@@ -204,13 +200,13 @@ def daa_scenario(
     if enc.geodetic:
         assert enc.latitude is not None and enc.longitude is not None
         ve, vn = enc.local_velocity[last, 0], enc.local_velocity[last, 1]
-        lat2, lon2 = _great_circle_destination(
-            enc.latitude[last], enc.longitude[last], np.arctan2(ve, vn),
-            np.hypot(ve, vn) * goal_after, EARTH_RADIUS,
-        )  # fmt: skip
         goal = np.array(
-            project_orthographic(lat2, lon2, enc.latitude[own0], enc.longitude[own0]), dtype=float
-        )
+            advance_projected(
+                enc.latitude[last], enc.longitude[last], np.arctan2(ve, vn),
+                np.hypot(ve, vn) * goal_after, enc.latitude[own0], enc.longitude[own0],
+            ),
+            dtype=float,
+        )  # fmt: skip
     else:
         goal = pos[last] + vel[last] * goal_after
 
@@ -221,23 +217,23 @@ def daa_scenario(
         if k == own_id:
             continue
         rows = np.flatnonzero(enc.aircraft == k)
-        straight = _straight_fit(row_time[rows] - t0, pos[rows], straight_tol)
-        if straight is not None:
-            start, velocity, rms = straight
+        line = _straight_fit(row_time[rows] - t0, pos[rows], straight_tol)
+        spec: dict[str, Any] = {"model": "straight", "records": int(rows.size)}
+        if line is None and rows.size == 1:  # its state as written
+            r = int(rows[0])
+            line = (pos[r] - vel[r] * (row_time[r] - t0), vel[r], None)
+        motion: Track | Straight
+        if line is not None:
+            start, velocity, rms = line
             heading_k = math.atan2(float(velocity[1]), float(velocity[0]))
-            motion: Track | Straight = Straight(start, heading_k, float(np.hypot(*velocity)))
-            spec = {"model": "straight", "records": int(rows.size), "fit_rms_m": rms}
-        elif rows.size >= 2:
+            motion = Straight(start, heading_k, float(np.hypot(*velocity)))
+            if rms is not None:
+                spec["fit_rms_m"] = rms
+        else:
             smooth = smoothing and rows.size >= 5
             make = Track.smoothed if smooth else Track
             motion = make(row_time[rows] - t0, pos[rows])
             spec = {"model": "track", "records": int(rows.size), "smoothed": smooth}
-        else:
-            r = int(rows[0])
-            v = vel[r]
-            start = pos[r] - v * (row_time[r] - t0)
-            motion = Straight(start, math.atan2(float(v[1]), float(v[0])), float(np.hypot(*v)))
-            spec = {"model": "straight", "records": 1}
         spec["line"] = int(enc.line[rows[0]])
         intruders.append(Intruder(aircraft_name, motion, spec))
     if not intruders:
@@ -247,7 +243,7 @@ def daa_scenario(
     # what the scenario is made of, for content_hash (a file's text or none)
     digest = hashlib.sha256()
     for part in (pos, vel, row_time, enc.aircraft.astype(np.int64)):
-        digest.update(np.ascontiguousarray(part, dtype=part.dtype).tobytes())
+        digest.update(np.ascontiguousarray(part).tobytes())
     digest.update("\n".join(enc.names).encode())
     stem = Path(source).stem if source else "daa"
     return Scenario(
