@@ -14,6 +14,7 @@ from uavoid.io.daa import parse_daa, read_daa
 from uavoid.io.daa_scenario import (
     DAA_SAFETY_RADIUS,
     DAA_TURN_RATE,
+    DAA_VERTICAL_THRESHOLD,
     _fixed_frame,
     daa_scenario,
     load_daa,
@@ -61,7 +62,8 @@ def test_recorded_traffic_is_replayed_in_one_fixed_plane(smoothing: bool) -> Non
     s = daa_scenario(enc, smoothing=smoothing, straight_tol=None)
     (intruder,) = s.intruders
     assert intruder.name == "Intruder" and isinstance(intruder.motion, Track)
-    assert intruder.spec == {"model": "track", "records": 230, "smoothed": smoothing, "line": 4}
+    assert intruder.spec == {"model": "track", "records": 230, "smoothed": smoothing, "line": 4,
+                             "least_vertical_separation_m": 0.0}  # fmt: skip
     pos, _ = _fixed_frame(enc, 0)
     recorded = pos[enc.aircraft == 1]
     # clean records: the smoother (cross-validated) keeps them to a few nm
@@ -129,7 +131,61 @@ def test_a_file_of_one_time_flies_straight() -> None:
     assert isinstance(intruder.motion, Straight)
     np.testing.assert_allclose(intruder.motion.position(10.0)[0],
                                [0.0, 4.0 * NMI - 10.0 * 150.0 * KT], atol=1e-9)  # fmt: skip
-    assert intruder.spec == {"model": "straight", "records": 1, "line": 4}
+    assert intruder.spec == {
+        "model": "straight",
+        "records": 1,
+        "line": 4,
+        "least_vertical_separation_m": 0.0,
+    }
+
+
+LAYERED = """NAME sx sy sz trk gs vs time
+[none] [nmi] [nmi] [ft] [deg] [knot] [fpm] [s]
+Ownship 0.0 0.0 5000 0 120 0 0
+High 0.0 6.0 5460 180 120 0 0
+Climber 0.5 6.0 3000 180 120 1000 0
+Ownship 0.0 0.04 5000 0 120 0 1.2
+High 0.0 5.96 5460 180 120 0 1.2
+Climber 0.5 5.96 3020 180 120 1000 1.2
+"""
+
+
+def test_traffic_vertically_clear_all_flight_long_is_left_out() -> None:
+    # High stays 460 ft above; Climber, 2000 ft below at first, climbs through 5000 ft
+    # after 120 s (its last record's 1000 fpm flown on): only Climber is an intruder
+    assert DAA_VERTICAL_THRESHOLD == pytest.approx(450.0 * FT)
+    s = daa_scenario(parse_daa(LAYERED))
+    assert [i.name for i in s.intruders] == ["Climber"]
+    assert "left out" in s.description and "'High'" in s.description
+    assert s.intruders[0].spec["least_vertical_separation_m"] == pytest.approx(0.0, abs=1e-9)
+    # 10 ft higher a threshold, or none, and High is traffic too
+    for kept in (daa_scenario(parse_daa(LAYERED), vertical_threshold=470 * FT),
+                 daa_scenario(parse_daa(LAYERED), vertical_threshold=None)):  # fmt: skip
+        assert [i.name for i in kept.intruders] == ["High", "Climber"]
+        assert kept.intruders[0].spec["least_vertical_separation_m"] == pytest.approx(460 * FT)
+    # with the goal 100 s after the last record, the flight ends with Climber still 313 ft
+    # below the ownship: left out under a 250 ft threshold
+    soon = daa_scenario(parse_daa(LAYERED), goal_after=100.0, vertical_threshold=250 * FT)
+    assert [i.name for i in soon.intruders] == []
+    assert "'Climber'" in soon.description
+    res = simulate(soon, "near-optimal", record=False)  # no traffic: straight to the goal
+    assert res.arrived[0] and res.turn_rate_sign_changes[0] == 0
+    # altitudes are part of the records: another altitude, another content hash
+    other = daa_scenario(parse_daa(LAYERED.replace("5460", "5470")), vertical_threshold=None)
+    assert other.content_hash() != kept.content_hash()
+    with pytest.raises(ScenarioError) as err:
+        daa_scenario(parse_daa(LAYERED), vertical_threshold=-1.0)
+    assert err.value.field == "vertical_threshold"
+
+
+def test_cli_zthr(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    path = tmp_path / "layered.xyz"
+    path.write_text(LAYERED)
+    assert main(["run", str(path), "--dt", "0.5 s"]) == 0
+    assert main(["run", str(path), "--dt", "0.5 s", "--zthr", "none"]) == 0
+    assert main(["scenarios", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "left out" in out and "'High'" in out
 
 
 def test_errors_name_the_line_or_the_parameter() -> None:
@@ -194,6 +250,9 @@ def test_cli_runs_a_daa_file(capsys: pytest.CaptureFixture[str]) -> None:
         (["run", str(SCENARIOS / "H1.daa"), "--turn-rate", "3 ft"], "--turn-rate"),
         (["run", str(SCENARIOS / "H1.daa"), "--goal-after", "-5 s"], "--goal-after"),
         (["run", str(SCENARIOS / "H1.daa"), "--straight-tol", "-1 m"], "--straight-tol"),
+        (["run", str(SCENARIOS / "H1.daa"), "--zthr", "-1 ft"], "--zthr"),
+        (["run", str(SCENARIOS / "H1.daa"), "--zthr", "3 kt"], "--zthr"),
+        (["run", "paper-head-on", "--zthr", "none"], "--zthr"),
         (["run", "no-such-file.daa"], "no-such-file.daa"),
     ],
 )

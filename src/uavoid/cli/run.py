@@ -63,6 +63,11 @@ def register(subparsers: Any) -> None:
         "--straight-tol",
         help='traffic whose records a straight line fits to this RMS flies it (default "1 m")',
     )
+    daa.add_argument(
+        "--zthr",
+        help="traffic more than this above or below the ownship all flight long is left out "
+        '(default "450 ft", ZTHR; "none" keeps every aircraft)',
+    )
     p.set_defaults(func=run)
 
 
@@ -127,6 +132,7 @@ _DAA_OPTIONS = (
     ("turn_rate", "--turn-rate", "angular_rate", "max_turn_rate"),
     ("goal_after", "--goal-after", "time", "goal_after"),
     ("straight_tol", "--straight-tol", "length", "straight_tol"),
+    ("zthr", "--zthr", "length", "vertical_threshold"),
 )
 
 
@@ -144,7 +150,9 @@ def _scenario(args: argparse.Namespace) -> Any:
             raise InputError("only for a DAIDALUS .daa/.xyz file", field=option, value=value)
         return load_scenario(args.scenario)
     parameters = {
-        key: parse_quantity(given[option], dimension, field=option)
+        key: None
+        if option == "--zthr" and given[option].strip().lower() == "none"
+        else parse_quantity(given[option], dimension, field=option)
         for _, option, dimension, key in _DAA_OPTIONS
         if option in given
     }

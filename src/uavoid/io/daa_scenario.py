@@ -12,10 +12,18 @@ choice is a parameter:
   the reader's own projection moves with the ownship, which a flight cannot
   use); a ``.xyz`` file's sx, sy are shifted by the ownship's first position.
   Model time 0 is the file's first time.
-- **Horizontal only.** The guidance laws are horizontal: every traffic
-  aircraft is an intruder whatever its altitude, and vertical speeds are not
-  used. A file whose traffic is vertically separated is flown as if it were
-  not; leave such aircraft out of the file to fly without them.
+- **Horizontal laws, vertical filter.** The guidance laws are horizontal: the
+  ownship steers in the plane and is taken to keep its recorded altitude
+  profile (after its last record, its last vertical speed). A traffic
+  aircraft whose altitude stays more than ``vertical_threshold`` from the
+  ownship's over the whole flight (450 ft, DO-365's well-clear ZTHR; from the
+  first record to the goal's time, the ownship's last record plus
+  ``goal_after``, each aircraft between its records linearly and beyond them
+  at its nearest record's vertical speed) never loses well clear whatever the
+  horizontal path, as DAIDALUS judges it, and is left out, named in the
+  scenario's description. Any other is an intruder for the whole flight,
+  even while it is vertically clear (a horizontal law cannot use a vertical
+  window). ``vertical_threshold=None`` keeps every aircraft.
 - **The ownship** starts on its first recorded state: position, course and
   ground speed, flown at that constant speed (what the law assumes). Its later
   recorded states are its unmitigated flight, which the law replaces.
@@ -69,7 +77,14 @@ from uavoid.motion import Straight, Track
 from uavoid.scenario import Intruder, Scenario
 from uavoid.units import DEG, FT, NMI
 
-__all__ = ["DAA_GOAL_AFTER", "DAA_SAFETY_RADIUS", "DAA_TURN_RATE", "daa_scenario", "load_daa"]
+__all__ = [
+    "DAA_GOAL_AFTER",
+    "DAA_SAFETY_RADIUS",
+    "DAA_TURN_RATE",
+    "DAA_VERTICAL_THRESHOLD",
+    "daa_scenario",
+    "load_daa",
+]
 
 DAA_SAFETY_RADIUS = 0.66 * NMI
 """m: DO-365's horizontal well-clear threshold DTHR (DAIDALUS's DO_365A/B configurations)."""
@@ -77,6 +92,8 @@ DAA_TURN_RATE = 3.0 * DEG
 """rad/s: the turn rate of DAIDALUS's DO-365 configurations (a standard-rate turn)."""
 DAA_GOAL_AFTER = 180.0
 """s: the goal's flight time past the ownship's last record (DAIDALUS's look-ahead)."""
+DAA_VERTICAL_THRESHOLD = 450.0 * FT
+"""m: DO-365's vertical well-clear threshold ZTHR (the warning alerts of DO_365A/B)."""
 
 
 def _fixed_frame(enc: DaaEncounter, own0: int) -> tuple[NDArray, NDArray]:
@@ -93,6 +110,13 @@ def _fixed_frame(enc: DaaEncounter, own0: int) -> tuple[NDArray, NDArray]:
         vel = np.stack([east2 - east, north2 - north], axis=-1) / VELOCITY_STEP
         return pos, vel
     return enc.position[:, :2] - enc.position[own0, :2], enc.velocity[:, :2].copy()
+
+
+def _altitude(t_rec: NDArray, z_rec: NDArray, vz_rec: NDArray, t: NDArray) -> NDArray:
+    """Altitude at the times ``t``: linear between records, beyond them at the end's rate."""
+    z = np.interp(t, t_rec, z_rec)
+    z = np.where(t < t_rec[0], z_rec[0] + vz_rec[0] * (t - t_rec[0]), z)
+    return np.where(t > t_rec[-1], z_rec[-1] + vz_rec[-1] * (t - t_rec[-1]), z)
 
 
 def _straight_fit(
@@ -117,6 +141,7 @@ def daa_scenario(
     goal_tolerance: float = 100 * FT,
     smoothing: bool = True,
     straight_tol: float | None = 1.0,
+    vertical_threshold: float | None = DAA_VERTICAL_THRESHOLD,
     name: str | None = None,
 ) -> Scenario:
     """The scenario of a recorded DAIDALUS encounter (see the module docstring).
@@ -142,6 +167,9 @@ def daa_scenario(
         An aircraft recorded at three times or more whose records a straight
         line at constant speed fits to within this root-mean-square distance, m
         (1 m), flies that line (None: never).
+    vertical_threshold : float or None
+        Traffic whose altitude stays more than this from the ownship's over the
+        whole flight is left out, m (450 ft, ZTHR; None: keep every aircraft).
     name : str, optional
         The scenario's name (default: the file's stem, or ``"daa"``).
 
@@ -179,8 +207,9 @@ def daa_scenario(
         raise ScenarioError("must be finite", field="goal_after", value=goal_after)
     if goal_after < 0.0:
         raise ScenarioError("must be >= 0", field="goal_after", value=goal_after)
-    if straight_tol is not None and not (math.isfinite(straight_tol) and straight_tol >= 0.0):
-        raise ScenarioError("must be finite and >= 0", field="straight_tol", value=straight_tol)
+    for key, tol in (("straight_tol", straight_tol), ("vertical_threshold", vertical_threshold)):
+        if tol is not None and not (math.isfinite(tol) and tol >= 0.0):
+            raise ScenarioError("must be finite and >= 0", field=key, value=tol)
     source = enc.source
 
     def error(message: str, row: int, column: str | None) -> DaaFormatError:
@@ -212,11 +241,21 @@ def daa_scenario(
 
     t0 = float(enc.time[0])
     row_time = enc.time[enc.step]
-    intruders = []
+    # the flight's times for the vertical filter: every second and every record, from
+    # the first record to the goal's time
+    t_goal = float(row_time[last]) + goal_after
+    grid = np.union1d(np.append(np.arange(t0, t_goal, 1.0), t_goal), row_time)
+    z, vz = enc.position[:, 2], enc.local_velocity[:, 2]
+    z_own = _altitude(row_time[own_rows], z[own_rows], vz[own_rows], grid)
+    intruders, separated = [], []
     for k, aircraft_name in enumerate(enc.names):
         if k == own_id:
             continue
         rows = np.flatnonzero(enc.aircraft == k)
+        dz = np.abs(_altitude(row_time[rows], z[rows], vz[rows], grid) - z_own).min()
+        if vertical_threshold is not None and dz > vertical_threshold:
+            separated.append(aircraft_name)
+            continue
         line = _straight_fit(row_time[rows] - t0, pos[rows], straight_tol)
         spec: dict[str, Any] = {"model": "straight", "records": int(rows.size)}
         if line is None and rows.size == 1:  # its state as written
@@ -235,14 +274,22 @@ def daa_scenario(
             motion = make(row_time[rows] - t0, pos[rows])
             spec = {"model": "track", "records": int(rows.size), "smoothed": smooth}
         spec["line"] = int(enc.line[rows[0]])
+        spec["least_vertical_separation_m"] = float(dz)
         intruders.append(Intruder(aircraft_name, motion, spec))
-    if not intruders:
+    if not intruders and not separated:
         raise error("no traffic: the file lists only the ownship", own0, None)
+    left_out = ""
+    if separated:
+        assert vertical_threshold is not None
+        left_out = (
+            f"; left out, more than {vertical_threshold / FT:g} ft above or below all flight "
+            f"long: {', '.join(repr(n) for n in separated)}"
+        )
 
     distance = float(np.hypot(*goal))
     # what the scenario is made of, for content_hash (a file's text or none)
     digest = hashlib.sha256()
-    for part in (pos, vel, row_time, enc.aircraft.astype(np.int64)):
+    for part in (pos, vel, z, vz, row_time, enc.aircraft.astype(np.int64)):
         digest.update(np.ascontiguousarray(part).tobytes())
     digest.update("\n".join(enc.names).encode())
     stem = Path(source).stem if source else "daa"
@@ -250,7 +297,7 @@ def daa_scenario(
         name=name or stem,
         description=(
             f"DAIDALUS encounter {source or '<text>'}: ownship {enc.names[own_id]!r} and "
-            f"{len(intruders)} traffic aircraft, flown horizontally"
+            f"{len(intruders)} traffic aircraft, flown horizontally{left_out}"
         ),
         display_units="nmi",
         dt=dt,
@@ -273,6 +320,7 @@ def daa_scenario(
             "goal_tolerance": goal_tolerance,
             "smoothing": smoothing,
             "straight_tol": straight_tol,
+            "vertical_threshold": vertical_threshold,
         },
     )
 
