@@ -59,3 +59,21 @@ def test_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     err = capsys.readouterr().err
     assert f"{bad}:6: simulation.dt = '-1 s'" in err
     assert main(["scenarios", "--show"]) == 2
+
+
+class _ClosedPipe:
+    """A stdout whose reader has gone (``uavoid scenarios | head -1`` after the line)."""
+
+    def write(self, text: str) -> int:
+        raise BrokenPipeError(32, "Broken pipe")
+
+    def flush(self) -> None:
+        pass
+
+
+def test_a_closed_pipe_ends_quietly(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setattr("sys.stdout", _ClosedPipe())
+    assert main(["scenarios"]) == 141  # (128 + SIGPIPE), and no traceback
+    assert capsys.readouterr().err == ""

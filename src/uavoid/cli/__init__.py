@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import io
+import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -94,6 +96,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write("uavoid: interrupted\n")
         return 130
+    except BrokenPipeError:  # (the reader went away: `uavoid run X | head`)
+        # point stdout at /dev/null so the flush at exit does not raise again
+        try:
+            fd = sys.stdout.fileno()
+        except (AttributeError, OSError, ValueError, io.UnsupportedOperation):
+            fd = None  # (not a file: nothing is flushed at exit)
+        if fd is not None:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), fd)
+        return 141  # (128 + SIGPIPE, as a shell reports a command a pipe closed on)
 
 
 if __name__ == "__main__":  # pragma: no cover
