@@ -80,6 +80,7 @@ _FAN = 24  # headings tried by the recovery
 _MIN_SPEED = _kernel.MIN_SPEED  # m/s: slower intruders are taken as static
 _ARC_SAMPLES = 12  # intervals of a turn checked against the intruders
 _EDGE_TOL_M = 0.05  # a turning intruder's refined edge clears the riding radius by at most this
+_BIG_TURN_PASSES = 4  # passes of the fixed point onto an edge more than 90 degrees away
 _JUMP = math.radians(45.0)  # a committed edge's target moving more in a step has jumped
 # s after a moving intruder's closest approach at which leaving its edge for the goal is tried
 _LEAVE_GRID = np.array([0.0, 1, 2, 4, 7, 10, 15, 20, 30, 45, 60, 90, 120, 180, 240, 360])
@@ -1512,10 +1513,12 @@ class NearOptimal:
         straight_edge = is_edge[None, :] & ~is_hold[None, :] & (acc[idx[:, None], owner] == 0.0)
         cand0, valid0 = cand, valid  # the edges as seen now
 
-        def settle(e: NDArray[np.int64], direction: int) -> tuple[FloatArray, NDArray[np.bool_]]:
+        def settle(
+            e: NDArray[np.int64], direction: int, passes: int = 2
+        ) -> tuple[FloatArray, NDArray[np.bool_]]:
             # (the rows e only, each pass from the edges as seen now)
             c, ok, st = cand0[e], valid0[e], straight_edge[e]
-            for _ in range(2):
+            for _ in range(passes):
                 t_turn, p1, _ = _turn_onto(p[e], psi[e], speed[e], cmax[e], c, direction=direction)
                 r1 = q_own[e] + v_own[e] * t_turn[..., None] - p1
                 e1, ok1 = cone_edges(r1, v_own[e], speed[e, None], ride_own[e])  # (n, K, 4)
@@ -1530,12 +1533,16 @@ class NearOptimal:
             # a large turn onto the edge can have a fixed point each way round (the edge
             # seen after turning left, and after turning right), and which one the
             # passes find flips with the heading, at +-C every step (random-s1-0135):
-            # take the smaller turn of those found each way round, consistently
+            # take the smaller turn of those found each way round, consistently. Each
+            # way round is iterated _BIG_TURN_PASSES times: the edge moves on with the
+            # longer turn, and two passes can leave it a degree short of its fixed
+            # point (random-s2-0027, a left turn of 194 degrees: the third pass moved
+            # it 1.0 degree, the fourth not at all; eight flew 30 encounters as four)
             big = straight_edge & (np.abs(_wrap(cand - psi[:, None])) > 0.5 * np.pi)
             e_b = np.flatnonzero(big.any(axis=1))
             if e_b.size:
-                c_l, ok_l = settle(e_b, 1)
-                c_r, ok_r = settle(e_b, -1)
+                c_l, ok_l = settle(e_b, 1, _BIG_TURN_PASSES)
+                c_r, ok_r = settle(e_b, -1, _BIG_TURN_PASSES)
                 d_l = _wrap(c_l - psi[e_b, None])
                 d_r = _wrap(c_r - psi[e_b, None])
                 ok_l &= d_l > 0.0  # (turned onto the short way round, as it is flown)
