@@ -90,9 +90,13 @@ class Track:
     def __init__(self, times: ArrayLike, positions: ArrayLike) -> None:
         tk, pos = _checked_records(times, positions, minimum=2)
         spline = CubicSpline(tk, pos, axis=0, bc_type="not-a-knot")
-        object.__setattr__(self, "times", tk)
-        object.__setattr__(self, "positions", pos)
-        object.__setattr__(self, "_coef", np.ascontiguousarray(spline.c))
+        self._assign(tk, pos, spline.c)
+
+    def _assign(self, times: FloatArray, positions: FloatArray, coef: FloatArray) -> None:
+        """Set the fields (the class is frozen): every constructor ends here."""
+        object.__setattr__(self, "times", times)
+        object.__setattr__(self, "positions", positions)
+        object.__setattr__(self, "_coef", np.ascontiguousarray(coef))
 
     @property
     def n(self) -> int:
@@ -191,9 +195,7 @@ class Track:
                 coef[:, :, i, k] = pieces.c[:, np.diff(pieces.x) > 0.0]
                 fitted[:, i, k] = spline(tk)
         out = object.__new__(cls)
-        object.__setattr__(out, "times", tk)
-        object.__setattr__(out, "positions", fitted)
-        object.__setattr__(out, "_coef", np.ascontiguousarray(coef))
+        out._assign(tk, fitted, coef)
         return out
 
     @classmethod
@@ -275,9 +277,7 @@ class Track:
             positions = np.concatenate([m.position(times[:, None]) for m in models], axis=1)
             coef = np.concatenate([m._cubics_on(times) for m in models], axis=2)
         out = object.__new__(cls)
-        object.__setattr__(out, "times", times)
-        object.__setattr__(out, "positions", positions)
-        object.__setattr__(out, "_coef", np.ascontiguousarray(coef))
+        out._assign(times, positions, coef)
         return out
 
     def _cubics_on(self, times: FloatArray) -> FloatArray:
