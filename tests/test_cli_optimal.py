@@ -113,11 +113,19 @@ def test_no_solution_is_status_1_and_null_time(tmp_path, capsys):
 
 
 def test_bad_arguments(capsys):
-    with pytest.raises(SystemExit) as err:
-        main(["optimal", "paper-head-on", "--nodes", "0"])
-    assert err.value.code == 2
+    for nodes in ("0", "10001"):  # (an NLP of 1e8 intervals ran for ever)
+        with pytest.raises(SystemExit) as err:
+            main(["optimal", "paper-head-on", "--nodes", nodes])
+        assert err.value.code == 2
+    assert "--nodes: must be at most 10,000" in capsys.readouterr().err
     assert main(["optimal", "no-such-scenario"]) == 2
     assert "no-such-scenario" in capsys.readouterr().err
+
+
+def test_an_output_that_is_a_folder_is_refused_before_the_solve(tmp_path, capsys):
+    assert main(["optimal", "paper-head-on", "--json", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--json" in err and "is a directory" in err
 
 
 @pytest.mark.optimal

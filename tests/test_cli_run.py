@@ -88,9 +88,12 @@ def test_default_law() -> None:
 def test_errors_are_one_line_exit_2(
     argv: list[str], needle: str, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    # ("{tmp}": a directory where a file is to be written, the write itself fails)
+    # ("{tmp}": a directory where a file is to be written, refused before the flight)
+    folder = "{tmp}" in argv
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
     assert main(argv) == 2
-    err = capsys.readouterr().err
+    out, err = capsys.readouterr()
     assert len(err.strip().splitlines()) == 1
     assert needle in err and "Traceback" not in err
+    if folder:
+        assert "is a directory" in err and not out

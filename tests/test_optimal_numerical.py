@@ -138,6 +138,8 @@ def test_coarse_mesh_only_when_it_is_coarse():
     ("name", "value"),
     [
         ("nodes", 0),
+        ("nodes", 10_001),
+        ("max_nodes", 10_001),
         ("subpoints", 0),
         ("node_spacing_s", -1.0),
         ("separation_tolerance_m", 0.0),

@@ -38,6 +38,24 @@ def name_list(text: str, field: str) -> list[str]:
     return items
 
 
+def output_path(path: str, option: str) -> Path:
+    """``path`` as the output file named by ``option``, checked before any work is done.
+
+    Raises
+    ------
+    InputError
+        Naming ``option`` and the path, when its folder does not exist or a folder
+        stands where the file would be written (so a run of minutes does not end in
+        that error).
+    """
+    p = Path(path)
+    if p.is_dir():
+        raise InputError("is a directory, not a file", field=option, value=path)
+    if not p.parent.is_dir():
+        raise InputError("no such directory", field=option, value=path)
+    return p
+
+
 def write_output(path: str | Path, option: str, write: Callable[[Path], object]) -> None:
     """Call ``write(Path(path))``, the writing of an output file named by ``option``.
 

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from uavoid.cli import write_output
+from uavoid.cli import output_path, write_output
 
 __all__ = ["register", "run"]
 
@@ -57,6 +57,10 @@ def _positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1: {value}")
+    from uavoid.optimal.numerical import MAX_NODES  # (only when --nodes is given: slow)
+
+    if value > MAX_NODES:  # (an NLP of hours, or of more memory than the machine has)
+        raise argparse.ArgumentTypeError(f"must be at most {MAX_NODES:,}: {value}")
     return value
 
 
@@ -74,7 +78,9 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:  # (before a solve that may take minutes)
         from uavoid.plot import figure_path
 
-        figure_path(args.plot, "--plot")
+        output_path(str(figure_path(args.plot, "--plot")), "--plot")
+    if args.json and args.json != "-":
+        output_path(args.json, "--json")
     scenario = _load(args.scenario)
     result = solve_optimal(scenario, nodes=args.nodes, cache=not args.no_cache, progress=True)
     unit = scenario.display_units

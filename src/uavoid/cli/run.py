@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from uavoid.cli import write_output
+from uavoid.cli import output_path, write_output
 from uavoid.errors import InputError
 from uavoid.units import DEG, parse_quantity, to_unit
 
@@ -119,12 +119,7 @@ def format_summary(metrics: dict[str, Any], *, unit: str, safety_radius: float, 
 
 
 def _out(path: str | None, option: str) -> Path | None:
-    if path is None:
-        return None
-    p = Path(path)
-    if not p.parent.is_dir():
-        raise InputError("no such directory", field=option, value=path)
-    return p
+    return None if path is None else output_path(path, option)
 
 
 _DAA_OPTIONS = (

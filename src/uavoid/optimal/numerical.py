@@ -86,6 +86,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "FORMULATION_VERSION",
+    "MAX_NODES",
     "MultiStartReport",
     "NumericalPath",
     "NumericalSettings",
@@ -107,6 +108,11 @@ FloatArray = NDArray[np.float64]
 
 FORMULATION_VERSION = "3"
 """Changes whenever the formulation changes what a solve returns (part of the cache key)."""
+
+MAX_NODES = 10_000
+"""Most intervals ``N`` the settings accept: 25 times the automatic ``max_nodes``,
+finer than a 0.1 s step over a 1,000 s flight (paper-crossing at N = 2,000 solves
+in 31 s on two cores; a mistyped 1e8 built its NLP for ever)."""
 
 _SINC_SERIES = 1e-6
 """Below this ``z**2`` the symbolic ``sinc`` uses its series ``1 - z^2/6 + z^4/120``."""
@@ -138,7 +144,8 @@ class NumericalSettings:
     node_spacing_s : float
         Target flight time per interval when ``nodes`` is None, s.
     min_nodes, max_nodes : int
-        Bounds of the automatic ``N``.
+        Bounds of the automatic ``N`` (``nodes`` and ``max_nodes`` at most
+        :data:`MAX_NODES`).
     subpoints : int
         Separation is constrained at least at this many points per interval (the
         end node and ``subpoints - 1`` points inside), >= 1; more when the
@@ -237,6 +244,14 @@ class NumericalSettings:
                 continue
             if not is_whole(value, 1):
                 raise InputError("must be a positive integer", field=name, value=value)
+        for name in ("nodes", "max_nodes"):
+            value = getattr(self, name)
+            if value is not None and value > MAX_NODES:
+                raise InputError(
+                    f"must be at most {MAX_NODES:,} (intervals of the numerical method)",
+                    field=name,
+                    value=value,
+                )
         if self.min_nodes > self.max_nodes:
             raise InputError(
                 f"must not exceed max_nodes = {self.max_nodes}",
