@@ -4,9 +4,10 @@ Each ``.daa`` / ``.xyz`` file of ``../shared/daidalus/Scenarios`` (DAIDALUS
 v2.0.4's scenarios) becomes a scenario by :func:`uavoid.io.daa_scenario.load_daa`
 (Rp = DTHR = 0.66 nmi, C = 3 deg/s, the goal 180 s past the ownship's last
 record) and is flown by ``--law`` (near-optimal) three ways: as ``uavoid run
-FILE.daa`` flies it (traffic that a straight line fits to 1 m RMS flies that
-line, other traffic a smoothed track), and with every aircraft a track,
-smoothed and interpolated (``straight_tol=None``). For each it prints whether
+FILE.daa`` flies it (traffic that a straight line fits to 1 m RMS, or within
+the position noise the file states, flies that line, other traffic a smoothed
+track), and with every aircraft a track, smoothed and interpolated
+(``straight_tol=None, noise_significance=None``). For each it prints whether
 the ownship arrives, its arrival time, the least separation in Rp, the sign
 changes of u, the traffic's models and the largest lateral acceleration of
 their replayed tracks (noise, for every one of these files: their traffic flies
@@ -46,8 +47,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"uavoid {__version__}: {args.law} on the DAIDALUS files of {args.dir}")
     ways = {
         "default": {},
-        "smoothed": {"straight_tol": None},
-        "interpolated": {"straight_tol": None, "smoothing": False},
+        "smoothed": {"straight_tol": None, "noise_significance": None},
+        "interpolated": {"straight_tol": None, "noise_significance": None, "smoothing": False},
     }
     print(f"  {'file':<16} {'traffic':<12} {'arrived':>7} {'time [s]':>9} "
           f"{'least sep':>10} {'sign ch.':>8}  {'models':<8} {'max |a| [m/s^2]':>16}")  # fmt: skip

@@ -115,12 +115,75 @@ def test_records_a_line_fits_fly_straight(name: str, rms: float) -> None:
     assert isinstance(intruder.motion, Straight)
     assert intruder.spec["model"] == "straight" and intruder.spec["records"] >= 121
     assert intruder.spec["fit_rms_m"] == pytest.approx(rms, abs=1e-3)
-    # the sensor noise of H1_SUM is 29 m: a smoothed track
-    (noisy,) = load_daa(SCENARIOS / "H1_SUM.daa").intruders
+    # the sensor noise of H1_SUM is 29 m: without its stated noise, a smoothed track
+    (noisy,) = load_daa(SCENARIOS / "H1_SUM.daa", noise_significance=None).intruders
     assert isinstance(noisy.motion, Track) and noisy.spec["smoothed"]
     with pytest.raises(ScenarioError) as err:
         load_daa(SCENARIOS / name, straight_tol=-1.0)
     assert err.value.field == "straight_tol"
+
+
+def test_noisy_records_of_a_line_fly_it_within_the_noise_the_file_states() -> None:
+    # H1_SUM.daa's intruder is stated to 75.5 m (s_EW_std, s_NS_std 0.0408 nmi) and lies
+    # 29.4 m RMS from its line: chi-square 30.7 on 402 degrees of freedom, the line
+    s = load_daa(SCENARIOS / "H1_SUM.daa")
+    (noisy,) = s.intruders
+    assert isinstance(noisy.motion, Straight) and noisy.spec["straight_by"] == "stated noise"
+    assert noisy.spec["fit_rms_m"] == pytest.approx(29.39, abs=0.01)
+    assert noisy.spec["fit_dof"] == 402 and noisy.spec["fit_chi2"] == pytest.approx(30.74, abs=0.01)
+    # the clean file's line (its heading and speed within the noise)
+    (clean,) = load_daa(SCENARIOS / "H1.daa").intruders
+    assert noisy.motion.heading0[0] == pytest.approx(clean.motion.heading0[0], abs=1e-3)
+    assert noisy.motion.speed[0] == pytest.approx(clean.motion.speed[0], rel=2e-3)
+    # the test, and the noise stated, are part of what the scenario is made of; a file
+    # that states none has no such parameter
+    assert s.content["noise_significance"] == 1e-3
+    other = load_daa(SCENARIOS / "H1_SUM.daa", noise_significance=0.01)
+    assert s.content_hash() != other.content_hash()
+    assert "noise_significance" not in load_daa(SCENARIOS / "H1.daa").content
+
+
+def _sum_file(turn_deg_s: float, noise_m: float, stated_m: str) -> str:
+    """An ownship and one intruder recorded every 2 s with noise, and that noise stated."""
+    rng = np.random.default_rng(7)
+    rows = ["NAME sx sy sz vx vy vz time s_EW_std s_NS_std s_EN_std",
+            "[none] [m] [m] [ft] [m/s] [m/s] [fpm] [s] [m] [m] [m]"]  # fmt: skip
+    w, v = math.radians(turn_deg_s), 60.0
+    for k in range(60):
+        t = 2.0 * k
+        rows.append(f"Own 0.0 {v * t} 5000 0 {v} 0 {t} 0 0 0")
+        psi = math.pi - w * t  # (flying west, turning right)
+        if w == 0.0:
+            x, y = 9000.0 - v * t, 4000.0
+        else:
+            x, y = 9000.0 - v / w * math.sin(psi), 4000.0 + v / w * (math.cos(psi) + 1.0)
+        x, y = x + noise_m * rng.standard_normal(), y + noise_m * rng.standard_normal()
+        vel = f"{v * math.cos(psi)} {v * math.sin(psi)}"
+        rows.append(f"Traffic {x} {y} 5000 {vel} 0 {t} {stated_m} {stated_m} 0")
+    return "\n".join(rows) + "\n"
+
+
+def test_the_noise_test_keeps_a_turn_a_track_and_needs_the_noise_stated() -> None:
+    line = daa_scenario(parse_daa(_sum_file(0.0, 20.0, "25")))
+    assert line.intruders[0].spec["straight_by"] == "stated noise"
+    assert line.intruders[0].spec["fit_chi2"] < 116 + 3.1 * math.sqrt(2 * 116)
+    # a turn of 0.5 deg/s bends the records by hundreds of m: far beyond 25 m of noise
+    turn = daa_scenario(parse_daa(_sum_file(0.5, 20.0, "25")))
+    assert isinstance(turn.intruders[0].motion, Track)
+    assert turn.intruders[0].spec["model"] == "track"
+    # noise stated as 0 (or not at all, or the test off): the RMS tolerance alone
+    quiet = parse_daa(_sum_file(0.0, 20.0, "0"))
+    noisy = parse_daa(_sum_file(0.0, 20.0, "25"))
+    for s in (daa_scenario(quiet), daa_scenario(noisy, noise_significance=None)):
+        assert isinstance(s.intruders[0].motion, Track)
+    # a stated deviation below 0, or not finite, is an error of that column and line
+    with pytest.raises(DaaFormatError, match="position uncertainty") as err:
+        daa_scenario(parse_daa(_sum_file(0.0, 20.0, "-25"), source="n.xyz"))
+    assert (err.value.field, err.value.line) == ("s_EW_std", 4)
+    for bad in (0.0, 1.0, -0.1, math.nan):
+        with pytest.raises(ScenarioError) as serr:
+            daa_scenario(parse_daa(_sum_file(0.0, 20.0, "25")), noise_significance=bad)
+        assert serr.value.field == "noise_significance"
 
 
 def test_a_file_of_one_time_flies_straight() -> None:
@@ -212,13 +275,13 @@ def test_recordings_of_straight_traffic_are_flown_without_chattering(name: str) 
     assert res.turn_rate_sign_changes[0] <= 1
 
 
-def test_cli_straight_tol_flies_noisy_straight_traffic_straight(
-    capsys: pytest.CaptureFixture[str],
-) -> None:
-    argv = ["run", str(SCENARIOS / "H1_SUM.daa"), "--straight-tol", "30 m", "--dt", "0.5 s"]
-    assert main(argv) == 0
-    out = capsys.readouterr().out
-    assert "(kept)" in out and "u sign changes        1" in out
+def test_cli_flies_noisy_straight_traffic_straight(capsys: pytest.CaptureFixture[str]) -> None:
+    # by the noise the file states (the default), or ignoring it by a looser RMS tolerance
+    base = ["run", str(SCENARIOS / "H1_SUM.daa"), "--dt", "0.5 s"]
+    for extra in ([], ["--noise-test", "none", "--straight-tol", "30 m"]):
+        assert main(base + extra) == 0
+        out = capsys.readouterr().out
+        assert "(kept)" in out and "u sign changes        1" in out
 
 
 def test_every_command_reads_a_daa_file_by_its_suffix(
@@ -253,6 +316,8 @@ def test_cli_runs_a_daa_file(capsys: pytest.CaptureFixture[str]) -> None:
         (["run", str(SCENARIOS / "H1.daa"), "--zthr", "-1 ft"], "--zthr"),
         (["run", str(SCENARIOS / "H1.daa"), "--zthr", "3 kt"], "--zthr"),
         (["run", "paper-head-on", "--zthr", "none"], "--zthr"),
+        (["run", str(SCENARIOS / "H1_SUM.daa"), "--noise-test", "1.5"], "--noise-test"),
+        (["run", str(SCENARIOS / "H1_SUM.daa"), "--noise-test", "3 ft"], "--noise-test"),
         (["run", "no-such-file.daa"], "no-such-file.daa"),
     ],
 )

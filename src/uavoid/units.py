@@ -141,6 +141,11 @@ def _parse_unit(expr: str) -> tuple[float, _Dim]:
     return factor, (dim[0], dim[1], dim[2])
 
 
+def _wrong_kind(unit: str, kind: str) -> str:
+    what = "dimensionless" if kind == "dimensionless" else f"a {kind.replace('_', ' ')}"
+    return f"unit {unit!r} is not {what}"
+
+
 def unit_factor(unit: str, kind: str) -> float:
     """Size of ``unit`` in SI, checked against the dimension ``kind``.
 
@@ -170,7 +175,7 @@ def unit_factor(unit: str, kind: str) -> float:
         raise UnitError(f"unknown dimension {kind!r}", field="kind", value=kind)
     factor, dim = _parse_unit(unit)
     if dim != DIMENSIONS[kind]:
-        raise UnitError(f"unit {unit!r} is not a {kind.replace('_', ' ')}")
+        raise UnitError(_wrong_kind(unit, kind))
     return factor
 
 
@@ -251,7 +256,7 @@ def to_unit(value_si: float | np.ndarray, unit: str, kind: str | None = None) ->
     """
     factor, dim = _parse_unit(unit)
     if kind is not None and dim != DIMENSIONS[kind]:
-        raise UnitError(f"unit {unit!r} is not a {kind.replace('_', ' ')}")
+        raise UnitError(_wrong_kind(unit, kind))
     return value_si / factor
 
 

@@ -68,6 +68,13 @@ def register(subparsers: Any) -> None:
         help="traffic more than this above or below the ownship all flight long is left out "
         '(default "450 ft", ZTHR; "none" keeps every aircraft)',
     )
+    daa.add_argument(
+        "--noise-test",
+        metavar="P",
+        help="where the file states its position noise (s_EW_std...), traffic whose records "
+        "a straight line fits within it, by a chi-square test at significance P, flies it "
+        '(default 0.001; "none" ignores the stated noise)',
+    )
     p.set_defaults(func=run)
 
 
@@ -122,12 +129,13 @@ def _out(path: str | None, option: str) -> Path | None:
     return None if path is None else output_path(path, option)
 
 
-_DAA_OPTIONS = (
-    ("rp", "--rp", "length", "safety_radius"),
-    ("turn_rate", "--turn-rate", "angular_rate", "max_turn_rate"),
-    ("goal_after", "--goal-after", "time", "goal_after"),
-    ("straight_tol", "--straight-tol", "length", "straight_tol"),
-    ("zthr", "--zthr", "length", "vertical_threshold"),
+_DAA_OPTIONS = (  # (attribute, option, dimension, parameter, "none" allowed)
+    ("rp", "--rp", "length", "safety_radius", False),
+    ("turn_rate", "--turn-rate", "angular_rate", "max_turn_rate", False),
+    ("goal_after", "--goal-after", "time", "goal_after", False),
+    ("straight_tol", "--straight-tol", "length", "straight_tol", False),
+    ("zthr", "--zthr", "length", "vertical_threshold", True),
+    ("noise_test", "--noise-test", "dimensionless", "noise_significance", True),
 )
 
 
@@ -138,7 +146,7 @@ def _scenario(args: argparse.Namespace) -> Any:
     from uavoid.io.daa_scenario import load_daa
     from uavoid.io.scenario_file import load_scenario
 
-    given = {o: getattr(args, a) for a, o, _, _ in _DAA_OPTIONS if getattr(args, a) is not None}
+    given = {o[1]: getattr(args, o[0]) for o in _DAA_OPTIONS if getattr(args, o[0]) is not None}
     if Path(args.scenario).suffix.lower() not in DAA_SUFFIXES:
         if given:
             option, value = next(iter(given.items()))
@@ -146,15 +154,15 @@ def _scenario(args: argparse.Namespace) -> Any:
         return load_scenario(args.scenario)
     parameters = {
         key: None
-        if option == "--zthr" and given[option].strip().lower() == "none"
+        if may_be_none and given[option].strip().lower() == "none"
         else parse_quantity(given[option], dimension, field=option)
-        for _, option, dimension, key in _DAA_OPTIONS
+        for _, option, dimension, key, may_be_none in _DAA_OPTIONS
         if option in given
     }
     try:  # (the scenario checks the values and names the parameter: the option here)
         return load_daa(args.scenario, **parameters)
     except ScenarioError as err:
-        named = {key: o for _, o, _, key in _DAA_OPTIONS}.get(err.field or "")
+        named = {o[3]: o[1] for o in _DAA_OPTIONS}.get(err.field or "")
         if named is None:
             raise
         raise InputError(err.message, field=named, value=given.get(named)) from None

@@ -36,6 +36,11 @@ choice is a parameter:
   constant speed fits to within 1 m root-mean-square (``straight_tol``; the
   rounding of a ``.daa`` file is 0.1 m) flies that line, a
   :class:`~uavoid.motion.Straight` intruder, as DAIDALUS projects its traffic.
+  So does one whose records the file states to be noisy (DAIDALUS's
+  sensor-uncertainty columns ``s_EW_std``, ``s_NS_std``, ``s_EN_std``) where
+  the line's residuals are that noise: their whitened sum of squares within the
+  chi-square quantile of 2n - 4 degrees of freedom at ``noise_significance``
+  (1e-3).
   Any other aircraft recorded at two or more times replays its
   positions as a :class:`~uavoid.motion.Track` (before its first and after its
   last record it flies straight on): with five records or more, by default
@@ -64,6 +69,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import stats
 
 from uavoid.errors import DaaFormatError, ScenarioError
 from uavoid.io.daa import (
@@ -79,6 +85,7 @@ from uavoid.units import DEG, FT, NMI
 
 __all__ = [
     "DAA_GOAL_AFTER",
+    "DAA_NOISE_SIGNIFICANCE",
     "DAA_SAFETY_RADIUS",
     "DAA_TURN_RATE",
     "DAA_VERTICAL_THRESHOLD",
@@ -94,6 +101,10 @@ DAA_GOAL_AFTER = 180.0
 """s: the goal's flight time past the ownship's last record (DAIDALUS's look-ahead)."""
 DAA_VERTICAL_THRESHOLD = 450.0 * FT
 """m: DO-365's vertical well-clear threshold ZTHR (the warning alerts of DO_365A/B)."""
+DAA_NOISE_SIGNIFICANCE = 1e-3
+"""The chi-square test's significance: a line is refused for an aircraft flying it
+once in a thousand files (see ``noise_significance`` of :func:`daa_scenario`)."""
+_SUM_COLUMNS = ("s_ew_std", "s_ns_std", "s_en_std")
 
 
 def _fixed_frame(enc: DaaEncounter, own0: int) -> tuple[NDArray, NDArray]:
@@ -119,16 +130,66 @@ def _altitude(t_rec: NDArray, z_rec: NDArray, vz_rec: NDArray, t: NDArray) -> ND
     return np.where(t > t_rec[-1], z_rec[-1] + vz_rec[-1] * (t - t_rec[-1]), z)
 
 
+def _stated_noise(enc: DaaEncounter) -> NDArray | None:
+    """Every row's east-north position covariance (n, 2, 2), m^2, from the SUM columns.
+
+    DAIDALUS's sensor-uncertainty columns ``s_EW_std``, ``s_NS_std`` (standard
+    deviations) and ``s_EN_std`` (the signed square root of the covariance, 0 if
+    absent), as DAIDALUS's ``SUMData`` reads them. None where the file has
+    neither of the first two.
+    """
+    cols = {k.lower(): (k, v) for k, v in enc.extras.items()}
+    if not {"s_ew_std", "s_ns_std"} <= set(cols):
+        return None
+    for column in _SUM_COLUMNS:
+        if column not in cols:
+            continue
+        key, values = cols[column]
+        signed = column == "s_en_std"  # (a covariance's signed root may be negative)
+        bad = np.flatnonzero(~np.isfinite(values) | (~signed & (values < 0.0)))
+        if bad.size:
+            what = "finite" if signed else "finite and >= 0"
+            raise DaaFormatError(
+                f"a position uncertainty must be {what}", field=key, source=enc.source,
+                line=int(enc.line[bad[0]]),
+            )  # fmt: skip
+    ew, ns = cols["s_ew_std"][1], cols["s_ns_std"][1]
+    en = cols["s_en_std"][1] if "s_en_std" in cols else np.zeros_like(ew)
+    c = np.sign(en) * en * en
+    return np.stack([np.stack([ew * ew, c], -1), np.stack([c, ns * ns], -1)], -2)
+
+
 def _straight_fit(
-    t: NDArray, p: NDArray, tol: float | None
-) -> tuple[NDArray, NDArray, float | None] | None:
-    """The least-squares line ``p0 + v t`` through >= 3 records, if it fits within ``tol``."""
-    if tol is None or t.size < 3:
+    t: NDArray, p: NDArray, tol: float | None, cov: NDArray | None, alpha: float | None
+) -> tuple[NDArray, NDArray, dict[str, Any]] | None:
+    """The least-squares line ``p0 + v t`` through >= 3 records, if it fits.
+
+    It fits within ``tol`` (RMS, m), or, with the records' stated covariance
+    ``cov`` (n, 2, 2; every one positive definite) and a significance ``alpha``,
+    its residuals are that noise by a chi-square test (2n - 4 degrees of
+    freedom). Returns the start, the velocity and what the spec records.
+    """
+    if t.size < 3 or (tol is None and (cov is None or alpha is None)):
         return None
     design = np.stack([np.ones_like(t), t], axis=-1)
     coef, *_ = np.linalg.lstsq(design, p, rcond=None)
-    rms = float(np.sqrt(np.mean(np.sum((design @ coef - p) ** 2, axis=-1))))
-    return (coef[0], coef[1], rms) if rms <= tol else None
+    res = design @ coef - p
+    rms = float(np.sqrt(np.mean(np.sum(res * res, axis=-1))))
+    fit: dict[str, Any] = {"fit_rms_m": rms}
+    if tol is not None and rms <= tol:
+        return coef[0], coef[1], fit
+    if cov is None or alpha is None:
+        return None
+    det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] * cov[:, 1, 0]
+    if not ((cov[:, 0, 0] > 0.0) & (det > 0.0)).all():  # (no noise stated for some record)
+        return None
+    chi2 = float(np.einsum("ni,nij,nj->", res, np.linalg.inv(cov), res))
+    dof = 2 * t.size - 4
+    fit |= {"fit_chi2": chi2, "fit_dof": dof}
+    if chi2 > float(stats.chi2.isf(alpha, dof)):
+        return None
+    fit["straight_by"] = "stated noise"
+    return coef[0], coef[1], fit
 
 
 def daa_scenario(
@@ -142,6 +203,7 @@ def daa_scenario(
     smoothing: bool = True,
     straight_tol: float | None = 1.0,
     vertical_threshold: float | None = DAA_VERTICAL_THRESHOLD,
+    noise_significance: float | None = DAA_NOISE_SIGNIFICANCE,
     name: str | None = None,
 ) -> Scenario:
     """The scenario of a recorded DAIDALUS encounter (see the module docstring).
@@ -166,10 +228,16 @@ def daa_scenario(
     straight_tol : float or None
         An aircraft recorded at three times or more whose records a straight
         line at constant speed fits to within this root-mean-square distance, m
-        (1 m), flies that line (None: never).
+        (1 m), flies that line (None: never by this test; see ``noise_significance``).
     vertical_threshold : float or None
         Traffic whose altitude stays more than this from the ownship's over the
         whole flight is left out, m (450 ft, ZTHR; None: keep every aircraft).
+    noise_significance : float or None
+        Where the file states each record's position uncertainty (DAIDALUS's
+        sensor-uncertainty columns ``s_EW_std``, ``s_NS_std``, ``s_EN_std``), an
+        aircraft that the straight line does not fit to ``straight_tol`` still
+        flies it when its residuals are that noise: a chi-square test at this
+        significance, in (0, 1) (1e-3; None: ignore the stated noise).
     name : str, optional
         The scenario's name (default: the file's stem, or ``"daa"``).
 
@@ -210,6 +278,11 @@ def daa_scenario(
     for key, tol in (("straight_tol", straight_tol), ("vertical_threshold", vertical_threshold)):
         if tol is not None and not (math.isfinite(tol) and tol >= 0.0):
             raise ScenarioError("must be finite and >= 0", field=key, value=tol)
+    if noise_significance is not None and not 0.0 < noise_significance < 1.0:
+        raise ScenarioError(
+            "must be between 0 and 1, exclusive", field="noise_significance",
+            value=noise_significance,
+        )  # fmt: skip
     source = enc.source
 
     def error(message: str, row: int, column: str | None) -> DaaFormatError:
@@ -247,6 +320,7 @@ def daa_scenario(
     grid = np.union1d(np.append(np.arange(t0, t_goal, 1.0), t_goal), row_time)
     z, vz = enc.position[:, 2], enc.local_velocity[:, 2]
     z_own = _altitude(row_time[own_rows], z[own_rows], vz[own_rows], grid)
+    noise = _stated_noise(enc)
     intruders, separated = [], []
     for k, aircraft_name in enumerate(enc.names):
         if k == own_id:
@@ -256,18 +330,18 @@ def daa_scenario(
         if vertical_threshold is not None and dz > vertical_threshold:
             separated.append(aircraft_name)
             continue
-        line = _straight_fit(row_time[rows] - t0, pos[rows], straight_tol)
+        cov = None if noise is None else noise[rows]
+        line = _straight_fit(row_time[rows] - t0, pos[rows], straight_tol, cov, noise_significance)
         spec: dict[str, Any] = {"model": "straight", "records": int(rows.size)}
         if line is None and rows.size == 1:  # its state as written
             r = int(rows[0])
-            line = (pos[r] - vel[r] * (row_time[r] - t0), vel[r], None)
+            line = (pos[r] - vel[r] * (row_time[r] - t0), vel[r], {})
         motion: Track | Straight
         if line is not None:
-            start, velocity, rms = line
+            start, velocity, fit = line
             heading_k = math.atan2(float(velocity[1]), float(velocity[0]))
             motion = Straight(start, heading_k, float(np.hypot(*velocity)))
-            if rms is not None:
-                spec["fit_rms_m"] = rms
+            spec |= fit
         else:
             smooth = smoothing and rows.size >= 5
             make = Track.smoothed if smooth else Track
@@ -289,7 +363,8 @@ def daa_scenario(
     distance = float(np.hypot(*goal))
     # what the scenario is made of, for content_hash (a file's text or none)
     digest = hashlib.sha256()
-    for part in (pos, vel, z, vz, row_time, enc.aircraft.astype(np.int64)):
+    stated = () if noise is None else (noise,)  # (a file's stated noise, where it has one)
+    for part in (pos, vel, z, vz, row_time, enc.aircraft.astype(np.int64), *stated):
         digest.update(np.ascontiguousarray(part).tobytes())
     digest.update("\n".join(enc.names).encode())
     stem = Path(source).stem if source else "daa"
@@ -321,6 +396,8 @@ def daa_scenario(
             "smoothing": smoothing,
             "straight_tol": straight_tol,
             "vertical_threshold": vertical_threshold,
+            # (only where the file states its noise: elsewhere it changes nothing)
+            **({} if noise is None else {"noise_significance": noise_significance}),
         },
     )
 
