@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from uavoid.cli import main
+from uavoid.io.daa_scenario import load_daa
 from uavoid.io.scenario_file import builtin_path, load_scenario_text
 from uavoid.scenarios import PAPER_SCENARIOS
 
@@ -40,6 +42,28 @@ def test_show_a_random_suite_encounter(capsys: pytest.CaptureFixture[str]) -> No
     assert main(["scenarios", "random-s1-0168", "--show"]) == 0
     again = load_scenario_text(capsys.readouterr().out)
     assert again.name == "random-s1-0168" and len(again.intruders) == 3
+
+
+def test_show_a_daidalus_file_as_the_scenario_flown(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # (it printed the .daa file itself: now the scenario made of it, as TOML)
+    daa = Path(__file__).resolve().parents[2] / "shared" / "daidalus" / "Scenarios" / "H1_SUM.daa"
+    assert main(["scenarios", str(daa), "--show"]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("# the scenario uavoid makes of")
+    again, flown = load_scenario_text(text), load_daa(daa)
+    np.testing.assert_allclose(again.goal, flown.goal, rtol=1e-12)
+    assert again.safety_radius == flown.safety_radius and again.speed == flown.speed
+    ((a,), (b,)) = ([i.motion for i in again.intruders], [i.motion for i in flown.intruders])
+    np.testing.assert_allclose(a.position(100.0), b.position(100.0), rtol=1e-12)
+    # a recorded track (two records) is replayed, and TOML cannot hold it: one line, status 2
+    two = tmp_path / "two.xyz"
+    two.write_text("NAME sx sy sz trk gs vs time\nOwn 0 0 5000 0 120 0 0\nT 1 5 5000 180 "
+                   "120 0 0\nOwn 0 0.03 5000 0 120 0 1\nT 1 4.96 5000 185 120 0 1\n")  # fmt: skip
+    assert main(["scenarios", str(two), "--show"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "'T' replays its records" in err
 
 
 def test_a_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -1,9 +1,12 @@
 """``uavoid scenarios [ID_OR_FILE] [--show]``: the built-in scenarios and scenario files.
 
 Without an argument, lists the built-in scenarios: id, intruder kinds and a
-one-line description. With a built-in id or a ``.toml`` file, reads and checks
-it and prints a summary in its display units; ``--show`` prints the file's
-TOML text instead (a starting point for a scenario of your own).
+one-line description. With a built-in id, a ``.toml`` file or a DAIDALUS
+``.daa``/``.xyz`` file, reads and checks it and prints a summary in its display
+units; ``--show`` prints its TOML text instead (a starting point for a scenario
+of your own): a TOML file's own text, and for a DAIDALUS file the scenario
+uavoid makes of it with the defaults of ``uavoid run`` (every intruder as it is
+flown, which a recorded track, replayed, cannot be).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from uavoid.angles import heading_to_course
+from uavoid.errors import InputError
 from uavoid.scenario import Scenario
 from uavoid.units import DEG, to_unit
 
@@ -34,8 +38,9 @@ def register(subparsers: Any) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
-        "scenario", nargs="?", metavar="ID_OR_FILE", help="a built-in id or a .toml file"
-    )
+        "scenario", nargs="?", metavar="ID_OR_FILE",
+        help="a built-in id, a .toml file or a DAIDALUS .daa/.xyz file",
+    )  # fmt: skip
     p.add_argument("--show", action="store_true", help="print the scenario's TOML text")
     p.set_defaults(func=run)
 
@@ -119,8 +124,29 @@ def format_summary(scenario: Scenario) -> str:
     return "\n".join(lines)
 
 
+def _daa_toml(scenario: Scenario) -> str:
+    """The TOML of a DAIDALUS file's scenario, or an error naming its first replayed track."""
+    from uavoid.io.scenario_file import scenario_to_toml
+    from uavoid.motion import Track
+
+    for intruder in scenario.intruders:
+        if isinstance(intruder.motion, Track):
+            raise InputError(
+                f"traffic {intruder.name!r} replays its records (a track), which TOML cannot "
+                "hold: fly the file itself",
+                field="--show",
+                value=scenario.source,
+            )
+    head = (
+        f"# the scenario uavoid makes of {scenario.source} (the defaults of uavoid run;\n"
+        "# intruders as flown, every value SI)\n"
+    )
+    return head + scenario_to_toml(scenario)
+
+
 def run(args: argparse.Namespace) -> int:
     """List the built-ins, or summarise / show one scenario."""
+    from uavoid.io.daa import DAA_SUFFIXES
     from uavoid.io.scenario_file import builtin_ids, load_scenario, scenario_to_toml
 
     if args.scenario is None:
@@ -133,6 +159,8 @@ def run(args: argparse.Namespace) -> int:
     if args.show:
         if scenario.source is None:  # (a random-suite encounter: written from its values)
             sys.stdout.write(scenario_to_toml(scenario))
+        elif Path(scenario.source).suffix.lower() in DAA_SUFFIXES:
+            sys.stdout.write(_daa_toml(scenario))
         else:
             sys.stdout.write(Path(scenario.source).read_text(encoding="utf-8"))
         return 0
