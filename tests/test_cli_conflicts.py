@@ -80,6 +80,17 @@ def test_csv_to_stdout_and_units_on_options(capsys) -> None:
     assert float(changed[2][8]) < float(first[8])  # a larger DMOD is reached sooner
 
 
+def test_plot(tmp_path: Path, capsys) -> None:
+    from PIL import Image
+
+    out = tmp_path / "c1.png"
+    argv = ["conflicts", str(DAIDALUS / "Scenarios" / "C1_0_120.daa"), "--plot", str(out)]
+    assert main([*argv, "--csv", str(tmp_path / "c1.csv")]) == 0
+    assert "wrote 121 rows" in capsys.readouterr().out
+    with Image.open(out) as img:
+        assert img.size[0] > 1000 and img.size[1] > 500
+
+
 def test_xyz_file(capsys) -> None:
     assert main(["conflicts", str(DAIDALUS / "Scenarios" / "H0_0_120.xyz"), "--csv", "-"]) == 0
     rows = _split(capsys.readouterr().out)
@@ -95,6 +106,9 @@ def test_xyz_file(capsys) -> None:
         (["conflicts", str(H1), "--lookahead=-1s"], "--lookahead"),
         (["conflicts", str(H1), "--lookahead", "soon"], "--lookahead"),
         (["conflicts", str(H1), "--csv", "/nonexistent-dir/x.csv"], "--csv"),
+        (["conflicts", str(H1), "--plot", "x.xyz"], "--plot = 'x.xyz'"),
+        (["conflicts", str(H1), "--plot", "/nonexistent-dir/x.png"], "no such directory"),
+        (["conflicts", str(H1), "--plot", "x.png", "--tthr", "3 ft"], "--tthr"),
     ],
 )
 def test_errors_are_one_line_and_exit_2(argv: list[str], needle: str, capsys) -> None:

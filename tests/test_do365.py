@@ -14,9 +14,11 @@ from uavoid.conflict.cpa import closest_approach
 from uavoid.conflict.do365 import (
     DMOD_PHASE_I,
     LOOKAHEAD,
+    TTHR_PHASE_I,
     horizontal_closure_rate,
     horizontal_metrics,
     horizontal_separation,
+    horizontal_wcv,
     projected_cpa,
     projected_hmd,
     relative_speed,
@@ -150,3 +152,16 @@ def test_reproduces_daidalus_gold(scenario: str, gold: str) -> None:
     np.testing.assert_array_equal(m.taumod >= 0.0, printed)  # empty when negative or undefined
     want = np.array([float(r[17]) for r in rows if r[17]])
     np.testing.assert_allclose(m.taumod[printed], want, rtol=1e-5, atol=5.1e-7)
+
+
+def test_horizontal_violation_is_daidalus_time_to_volume_zero() -> None:
+    """H1.daa is co-altitude: the horizontal violation is DAIDALUS's, 165 s to 203 s."""
+    enc = read_daa(DAIDALUS / "Scenarios" / "H1.daa")
+    _, traffic, rel_pos, rel_vel = enc.relative()
+    m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2])
+    wcv = horizontal_wcv(m, dthr=DMOD_PHASE_I, tthr=TTHR_PHASE_I)
+    rows = _gold("DaidalusqAlerting-no_sum.csv")
+    assert all(r[9] == "0.0" for r in rows)  # (vertical separation: co-altitude)
+    np.testing.assert_array_equal(wcv, [r[5] == "0.0" for r in rows])  # (else "infty" or > 0)
+    times = enc.time[enc.step[traffic]]
+    assert (times[wcv].min(), times[wcv].max()) == (165.0, 203.0)

@@ -127,3 +127,20 @@ def test_bad_inputs(tmp_path: Path, traces: list[Trace]) -> None:
         animate_encounter(traces, tmp_path / "nope" / "a.gif", safety_radius=RP)
     with pytest.raises(InputError, match="file"):
         save_figure(plot_separation(traces, safety_radius=RP), tmp_path / "nope" / "s.png")
+
+
+def test_plot_conflicts_draws_and_checks_its_rows() -> None:
+    from uavoid.conflict.do365 import horizontal_metrics
+    from uavoid.plot import plot_conflicts
+
+    t = np.arange(0.0, 60.0)
+    rel = np.stack([9000.0 - 200.0 * t, np.full(t.size, 500.0)], axis=-1)
+    m = horizontal_metrics(rel, np.tile([-200.0, 0.0], (t.size, 1)))
+    who = np.ones(t.size, dtype=int)
+    fig = plot_conflicts(t, who, rel, m, names=["own", "T"], dthr=1222.0, title="x")
+    assert len(fig.axes) == 3
+    for args, field in (((t[:-1], who, rel), "traffic"), ((t, who, rel[:-1]), "rel_pos"),
+                        ((t[:0], who[:0], rel[:0]), "times")):  # fmt: skip
+        with pytest.raises(InputError) as err:
+            plot_conflicts(*args, m, names=["own", "T"], dthr=1222.0)
+        assert err.value.field == field

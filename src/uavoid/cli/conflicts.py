@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from uavoid.cli import write_output
+from uavoid.cli import output_path, write_output
 from uavoid.conflict.do365 import horizontal_metrics
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
@@ -66,6 +66,14 @@ def format_number(value: float) -> str:
     return "0.0" if text == "-0.0" else text
 
 
+def _metrics(path: str | Path, *, dmod: float, lookahead: float) -> tuple[Any, ...]:
+    """The file read, its ownship and traffic rows, their relative positions and metrics."""
+    enc = read_daa(path)
+    own, traffic, rel_pos, rel_vel = enc.relative()
+    m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dmod, lookahead=lookahead)
+    return enc, own, traffic, rel_pos[:, :2], m
+
+
 def conflict_rows(path: str | Path, *, dmod: float, lookahead: float) -> list[list[str]]:
     """The formatted rows of ``uavoid conflicts`` for one file, in file order.
 
@@ -83,9 +91,7 @@ def conflict_rows(path: str | Path, *, dmod: float, lookahead: float) -> list[li
     list of list of str
         One row per (time, traffic aircraft), the cells of :data:`COLUMNS`.
     """
-    enc = read_daa(path)
-    own, traffic, rel_pos, rel_vel = enc.relative()
-    m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dmod, lookahead=lookahead)
+    enc, own, traffic, _, m = _metrics(path, dmod=dmod, lookahead=lookahead)
     taumod = np.where(m.taumod >= 0.0, m.taumod, np.nan)  # DAIDALUS prints none < 0
     numbers = np.stack(
         [
@@ -154,7 +160,14 @@ def run(args: argparse.Namespace) -> int:
     """Run ``uavoid conflicts``; returns the exit status."""
     dmod = _quantity(args.dmod, "length", "--dmod", MAX_LENGTH)
     lookahead = _quantity(args.lookahead, "time", "--lookahead")
+    tthr = _quantity(args.tthr, "time", "--tthr", 1e6)
+    if args.plot:  # (checked before the file is read)
+        from uavoid.plot import figure_path
+
+        output_path(str(figure_path(args.plot, "--plot")), "--plot")
     rows = conflict_rows(args.file, dmod=dmod, lookahead=lookahead)
+    if args.plot:
+        _plot(args.file, dmod, lookahead, tthr, args.plot)
     if args.csv is None:
         _write_table(rows, sys.stdout)
     elif args.csv == "-":
@@ -168,6 +181,17 @@ def run(args: argparse.Namespace) -> int:
         write_output(args.csv, "--csv", to_file)
         print(f"wrote {len(rows)} rows to {args.csv}")
     return 0
+
+
+def _plot(path: str, dthr: float, lookahead: float, tthr: float, out: str) -> None:
+    from uavoid.plot import plot_conflicts, save_figure
+
+    enc, _, traffic, rel_pos, m = _metrics(path, dmod=dthr, lookahead=lookahead)
+    fig = plot_conflicts(
+        enc.time[enc.step[traffic]], enc.aircraft[traffic], rel_pos, m, names=enc.names,
+        dthr=dthr, tthr=tthr, title=f"{Path(path).name}: DO-365 horizontal quantities",
+    )  # fmt: skip
+    save_figure(fig, out)
 
 
 def register(subparsers: Any) -> None:
@@ -197,5 +221,17 @@ def register(subparsers: Any) -> None:
         metavar="OUT",
         help="write DAIDALUS-style CSV (names row, units row, data) to OUT instead of "
         "printing a table; '-' writes it to stdout",
+    )
+    parser.add_argument(
+        "--plot",
+        metavar="FILE",
+        help="also draw each traffic aircraft's relative track and quantities over time, "
+        "with the horizontal well-clear violations shaded (PNG, SVG, PDF by suffix)",
+    )
+    parser.add_argument(
+        "--tthr",
+        default="35s",
+        help="TAUMOD threshold TTHR of the violations --plot shades (default: 35s, DO-365 "
+        "Phase I; DTHR is --dmod)",
     )
     parser.set_defaults(func=run)

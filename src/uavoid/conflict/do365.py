@@ -37,10 +37,12 @@ from uavoid.units import NMI
 __all__ = [
     "DMOD_PHASE_I",
     "LOOKAHEAD",
+    "TTHR_PHASE_I",
     "HorizontalMetrics",
     "horizontal_closure_rate",
     "horizontal_metrics",
     "horizontal_separation",
+    "horizontal_wcv",
     "projected_cpa",
     "projected_hmd",
     "relative_speed",
@@ -51,6 +53,8 @@ DMOD_PHASE_I = 0.66 * NMI
 """DO-365 Phase I horizontal distance threshold DMOD (DTHR), m."""
 LOOKAHEAD = 180.0
 """Lookahead time of the DO-365 DAIDALUS configurations, s."""
+TTHR_PHASE_I = 35.0
+"""DO-365 Phase I modified-tau threshold TTHR (DAIDALUS's DO_365A/B configurations), s."""
 
 
 def _check_nonnegative(
@@ -272,3 +276,23 @@ def horizontal_metrics(
         dcpa=_scalar(_distance_at(s, v, tcpa)),
         taumod=_scalar(np.where(closing, (d * d - ss) / np.where(closing, sv, -1.0), np.nan)),
     )
+
+
+def horizontal_wcv(metrics: HorizontalMetrics, *, dthr: float, tthr: float) -> NDArray[np.bool_]:
+    """DO-365's horizontal well-clear violation, pair by pair.
+
+    Inside DTHR, or closing with ``0 <= TAUMOD <= TTHR`` and the distance at the
+    closest approach (DCPA) within DTHR (TAUMOD taken with ``dmod = dthr``). The
+    vertical criterion is not applied: for co-altitude traffic this is DAIDALUS's
+    violation, the times its "Time to Volume of Alert" is 0 (``H1.daa``, every
+    row).
+
+    Examples
+    --------
+    >>> m = horizontal_metrics([[5000.0, 0.0], [9000.0, 0.0]], [[-200.0, 0.0], [-200.0, 0.0]])
+    >>> horizontal_wcv(m, dthr=1222.0, tthr=35.0).tolist()
+    [True, False]
+    """
+    tau = metrics.taumod
+    closing = np.isfinite(tau) & (tau >= 0.0) & (tau <= tthr)
+    return np.asarray((metrics.separation <= dthr) | (closing & (metrics.dcpa <= dthr)), dtype=bool)

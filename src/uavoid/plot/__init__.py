@@ -6,7 +6,9 @@
   :func:`plot_intruder_acceleration` - time histories (the last one is the
   paper's Fig. 10, drawn with the aviation sign: positive = right turn);
 * :func:`plot_overview` - the encounter plane beside its time histories;
-* :func:`animate_encounter` - an animated GIF.
+* :func:`animate_encounter` - an animated GIF;
+* :func:`plot_conflicts` - a recorded encounter's DO-365 horizontal quantities
+  (``uavoid conflicts --plot``).
 
 Every function takes :class:`Trace` objects (plain arrays) and returns a
 :class:`matplotlib.figure.Figure`; :func:`save_figure` writes one.
@@ -14,6 +16,7 @@ Every function takes :class:`Trace` objects (plain arrays) and returns a
 
 from uavoid.plot._common import figure_path, save_figure
 from uavoid.plot.animate import animate_encounter
+from uavoid.plot.conflicts import plot_conflicts
 from uavoid.plot.encounter import plot_encounter
 from uavoid.plot.overview import plot_overview
 from uavoid.plot.timeseries import plot_intruder_acceleration, plot_separation, plot_turn_rate
@@ -23,6 +26,7 @@ __all__ = [
     "Trace",
     "animate_encounter",
     "figure_path",
+    "plot_conflicts",
     "plot_encounter",
     "plot_intruder_acceleration",
     "plot_overview",
