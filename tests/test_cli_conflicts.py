@@ -12,9 +12,10 @@ from uavoid.cli import main
 DAIDALUS = Path(__file__).resolve().parents[2] / "shared" / "daidalus"
 H1 = DAIDALUS / "Scenarios" / "H1.daa"
 GOLD = DAIDALUS / "gold" / "DaidalusqAlerting-no_sum.csv"
-# gold columns: Time, Ownship, Traffic, Horizontal Separation, Horizontal Closure Rate,
-# Projected HMD, Projected TCPA, Projected DCPA, Projected TAUMOD (WCV*)
-GOLD_COLUMNS = (0, 1, 2, 8, 10, 12, 14, 15, 17)
+# gold columns: Time, Ownship, Traffic, then (after Alerter, Alert Level and the Times to
+# Volume of Alert) Horizontal and Vertical Separation, Horizontal and Vertical Closure
+# Rate, Projected HMD, VMD, TCPA, DCPA, TCOA and TAUMOD (WCV*)
+GOLD_COLUMNS = (0, 1, 2, *range(8, 18))
 
 
 def _split(text: str) -> list[list[str]]:
@@ -36,13 +37,13 @@ def test_replays_daidalus_h1(tmp_path: Path, gold_lines: list[str], capsys) -> N
     assert ours[0] == ",".join(gold[0][k] for k in GOLD_COLUMNS)
     assert ours[1] == ",".join(gold[1][k] for k in GOLD_COLUMNS)
     assert ours[0].startswith(" Time, Ownship, Traffic, Horizontal Separation")
-    assert ours[1] == "[s],,, [nmi], [knot], [nmi], [s], [nmi], [s]"
+    assert ours[1] == "[s],,, [nmi], [ft], [knot], [fpm], [nmi], [ft], [s], [nmi], [s], [s]"
     mine, want = _split("\n".join(ours[2:])), _split("\n".join(gold_lines[2:]))
     assert len(mine) == len(want) == 230
     for row, ref in zip(mine, want, strict=True):
         ref = [ref[k] for k in GOLD_COLUMNS]
         assert row[:3] == ref[:3]
-        assert (row[-1] == "") == (ref[-1] == "")  # TAUMOD empty at the same rows
+        assert [c == "" for c in row] == [c == "" for c in ref]  # TCOA, TAUMOD empty alike
         got = np.array([float(c) for c in row[3:] if c])
         exp = np.array([float(c) for c in ref[3:] if c])
         np.testing.assert_allclose(got, exp, rtol=1e-5, atol=5.1e-7, err_msg=f"t = {row[0]}")
@@ -52,15 +53,35 @@ def test_replays_daidalus_h1(tmp_path: Path, gold_lines: list[str], capsys) -> N
     ]
 
 
+def test_replays_daidalus_h1_sum_vertical_quantities_too(capsys) -> None:
+    # (its intruder climbs at up to 25 fpm: VMD 33, 14.25 or 0 ft; TCOA 316.8 s and less)
+    assert main(["conflicts", str(DAIDALUS / "Scenarios" / "H1_SUM.daa"), "--csv", "-"]) == 0
+    ours = capsys.readouterr().out.splitlines()
+    gold = (DAIDALUS / "gold" / "DaidalusAlerting-sum.csv").read_text().splitlines()
+    assert len(ours) == len(gold) == 2 + 203
+    assert ours == [",".join(line.split(",")[k] for k in GOLD_COLUMNS) for line in gold]
+    assert {"", "316.8", "158.4"} <= {row.split(",")[11].strip() for row in ours[2:]}
+
+
 def test_table_to_stdout(capsys) -> None:
     assert main(["conflicts", str(H1)]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert len(lines) == 232
     assert lines[0].split()[:3] == ["Time", "Ownship", "Traffic"]
     assert lines[2].split() == [
-        "0.0", "Ownship", "Intruder", "44.554796", "799.951467", "4.55919", "200.507739",
-        "0.141336", "200.465758",
-    ]  # fmt: skip
+        "0.0",
+        "Ownship",
+        "Intruder",
+        "44.554796",
+        "0.0",
+        "799.951467",
+        "0.0",
+        "4.55919",
+        "0.0",
+        "200.507739",
+        "0.141336",
+        "200.465758",
+    ]  # fmt: skip (TCOA, undefined for level traffic, is blank)
 
 
 def test_csv_to_stdout_and_units_on_options(capsys) -> None:
@@ -76,8 +97,8 @@ def test_csv_to_stdout_and_units_on_options(capsys) -> None:
     assert main(["conflicts", str(H1), "--csv", "-", "--dmod", "1nmi", "--lookahead", "60s"]) == 0
     changed = _split(capsys.readouterr().out)
     first = _split(default)[2]
-    assert changed[2][5] != first[5]  # HMD over 60 s
-    assert float(changed[2][8]) < float(first[8])  # a larger DMOD is reached sooner
+    assert changed[2][7] != first[7]  # HMD over 60 s
+    assert float(changed[2][12]) < float(first[12])  # a larger DMOD is reached sooner
 
 
 def test_plot(tmp_path: Path, capsys) -> None:

@@ -23,6 +23,7 @@ from uavoid.conflict.do365 import (
     projected_hmd,
     relative_speed,
     taumod,
+    vertical_metrics,
 )
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
@@ -165,3 +166,21 @@ def test_horizontal_violation_is_daidalus_time_to_volume_zero() -> None:
     np.testing.assert_array_equal(wcv, [r[5] == "0.0" for r in rows])  # (else "infty" or > 0)
     times = enc.time[enc.step[traffic]]
     assert (times[wcv].min(), times[wcv].max()) == (165.0, 203.0)
+
+
+def test_vertical_metrics() -> None:
+    ft, fpm = 0.3048, 0.3048 / 60.0
+    m = vertical_metrics(
+        np.array([-33.0, -33.0, -33.0, 33.0, 0.0]) * ft,
+        np.array([6.25, 12.5, 0.0, 6.25, 0.0]) * fpm,
+    )
+    np.testing.assert_allclose(m.vmd / ft, [14.25, 0.0, 33.0, 33.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(m.tcoa[:2], [316.8, 158.4])
+    assert m.tcoa[2] == -np.inf and m.tcoa[3] == pytest.approx(-316.8)  # level; diverging
+    np.testing.assert_allclose(m.closure_rate / fpm, [6.25, 12.5, 0.0, 6.25, 0.0])
+    assert float(vertical_metrics(-100.0, 1.0, lookahead=50.0).vmd) == pytest.approx(50.0)
+    for bad in ({"rel_z": np.nan, "rel_vz": 0.0}, {"rel_z": 0.0, "rel_vz": np.inf}):
+        with pytest.raises(InputError, match="must be finite"):
+            vertical_metrics(**bad)
+    with pytest.raises(InputError, match="lookahead"):
+        vertical_metrics(0.0, 0.0, lookahead=-1.0)

@@ -1,12 +1,14 @@
-"""``uavoid conflicts FILE``: DO-365 horizontal quantities of a DAIDALUS encounter file.
+"""``uavoid conflicts FILE``: DO-365 conflict quantities of a DAIDALUS encounter file.
 
 Reads a ``.daa`` or ``.xyz`` file (:func:`uavoid.io.daa.read_daa`) and prints,
-for each time and traffic aircraft, the columns DAIDALUS's alerting output
-gives for the horizontal plane, under DAIDALUS's own names and units (s, nmi,
-knot) and with its number format (6 decimals, trailing zeros dropped). The
-TAUMOD column keeps DAIDALUS's name, "Projected TAUMOD (WCV*)", so that a CSV
-written here lines up with DAIDALUS's: its cells are empty when TAUMOD is
-undefined (not closing) or negative (inside DMOD), as DAIDALUS prints them.
+for each time and traffic aircraft, the ten geometric columns of DAIDALUS's
+alerting output (horizontal and vertical separation, closure rate and miss
+distance, TCPA, DCPA, TCOA, TAUMOD), under DAIDALUS's own names, order and
+units (s, nmi, ft, knot, fpm) and with its number format (6 decimals, trailing
+zeros dropped), so that a CSV written here lines up with DAIDALUS's. TCOA and
+TAUMOD cells are empty where DAIDALUS leaves them so: negative or undefined
+(not closing, level, inside DMOD). ``--plot`` draws the horizontal ones
+(:func:`uavoid.plot.plot_conflicts`).
 
 Quantities on the command line may carry units ("0.66nmi", "180 s"); a bare
 number is SI. Defaults are those of ``DO_365B_no_SUM.conf``.
@@ -24,11 +26,11 @@ from typing import Any
 import numpy as np
 
 from uavoid.cli import output_path, write_output
-from uavoid.conflict.do365 import horizontal_metrics
+from uavoid.conflict.do365 import horizontal_metrics, vertical_metrics
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
 from uavoid.scenario import MAX_LENGTH
-from uavoid.units import KT, NMI, parse_quantity
+from uavoid.units import FPM, FT, KT, NMI, parse_quantity
 
 __all__ = ["COLUMNS", "conflict_rows", "format_number", "register", "run", "write_csv"]
 
@@ -37,10 +39,14 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("Ownship", ""),
     ("Traffic", ""),
     ("Horizontal Separation", "[nmi]"),
+    ("Vertical Separation", "[ft]"),
     ("Horizontal Closure Rate", "[knot]"),
+    ("Vertical Closure Rate", "[fpm]"),
     ("Projected HMD", "[nmi]"),
+    ("Projected VMD", "[ft]"),
     ("Projected TCPA", "[s]"),
     ("Projected DCPA", "[nmi]"),
+    ("Projected TCOA", "[s]"),
     ("Projected TAUMOD (WCV*)", "[s]"),
 )
 """DAIDALUS's names and units of the columns written, in order."""
@@ -71,7 +77,8 @@ def _metrics(path: str | Path, *, dmod: float, lookahead: float) -> tuple[Any, .
     enc = read_daa(path)
     own, traffic, rel_pos, rel_vel = enc.relative()
     m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dmod, lookahead=lookahead)
-    return enc, own, traffic, rel_pos[:, :2], m
+    z = vertical_metrics(rel_pos[:, 2], rel_vel[:, 2], lookahead=lookahead)
+    return enc, own, traffic, rel_pos[:, :2], m, z
 
 
 def conflict_rows(path: str | Path, *, dmod: float, lookahead: float) -> list[list[str]]:
@@ -91,15 +98,20 @@ def conflict_rows(path: str | Path, *, dmod: float, lookahead: float) -> list[li
     list of list of str
         One row per (time, traffic aircraft), the cells of :data:`COLUMNS`.
     """
-    enc, own, traffic, _, m = _metrics(path, dmod=dmod, lookahead=lookahead)
+    enc, own, traffic, _, m, z = _metrics(path, dmod=dmod, lookahead=lookahead)
     taumod = np.where(m.taumod >= 0.0, m.taumod, np.nan)  # DAIDALUS prints none < 0
+    tcoa = np.where(z.tcoa >= 0.0, z.tcoa, np.nan)  # (nor these)
     numbers = np.stack(
         [
             m.separation / NMI,
+            z.separation / FT,
             m.relative_speed / KT,  # what DAIDALUS calls the horizontal closure rate
+            z.closure_rate / FPM,
             m.hmd / NMI,
+            z.vmd / FT,
             m.tcpa,
             m.dcpa / NMI,
+            tcoa,
             taumod,
         ],
         axis=-1,
@@ -186,7 +198,7 @@ def run(args: argparse.Namespace) -> int:
 def _plot(path: str, dthr: float, lookahead: float, tthr: float, out: str) -> None:
     from uavoid.plot import plot_conflicts, save_figure
 
-    enc, _, traffic, rel_pos, m = _metrics(path, dmod=dthr, lookahead=lookahead)
+    enc, _, traffic, rel_pos, m, _ = _metrics(path, dmod=dthr, lookahead=lookahead)
     fig = plot_conflicts(
         enc.time[enc.step[traffic]], enc.aircraft[traffic], rel_pos, m, names=enc.names,
         dthr=dthr, tthr=tthr, title=f"{Path(path).name}: DO-365 horizontal quantities",
@@ -198,11 +210,12 @@ def register(subparsers: Any) -> None:
     """Add the ``conflicts`` sub-command to the ``uavoid`` parser."""
     parser = subparsers.add_parser(
         "conflicts",
-        help="DO-365 horizontal conflict quantities of a DAIDALUS .daa/.xyz file",
+        help="DO-365 conflict quantities of a DAIDALUS .daa/.xyz file",
         description=(
             "For each time and traffic aircraft of a DAIDALUS .daa or .xyz encounter file, "
-            "print the horizontal separation, closure rate (relative speed, as DAIDALUS), "
-            "projected HMD, TCPA, DCPA and TAUMOD under DAIDALUS's column names and units."
+            "print the horizontal and vertical separation and closure rate (relative speeds, "
+            "as DAIDALUS), projected HMD, VMD, TCPA, DCPA, TCOA and TAUMOD under DAIDALUS's "
+            "column names and units."
         ),
     )
     parser.add_argument("file", help="a DAIDALUS .daa (lat/lon) or .xyz (sx/sy/sz) file")

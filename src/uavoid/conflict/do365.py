@@ -1,4 +1,4 @@
-"""DO-365 horizontal quantities, computed as DAIDALUS v2 computes and prints them.
+"""DO-365 horizontal quantities, and the vertical ones, as DAIDALUS v2 computes and prints them.
 
 All functions are vectorised over pairs: ``rel_pos = s = p_intruder - p_own``
 and ``rel_vel = v = v_intruder - v_own`` have shape ``(..., 2)`` (east, north)
@@ -20,6 +20,16 @@ last printed digit):
 - *Projected TAUMOD*: ``(DMOD^2 - |s|^2) / (s . v)`` while closing (``s . v < 0``);
   NaN here otherwise. It is negative inside DMOD; DAIDALUS prints neither
   negative nor undefined values (its cells are empty then).
+
+and of the vertical ones (:func:`vertical_metrics`; ``sz``, ``vz`` the relative
+altitude and vertical speed), checked the same way against ``H1_SUM.daa``
+(``DaidalusAlerting-sum.csv``), whose intruder climbs at 0 to 25 fpm:
+
+- *Vertical Separation*: ``|sz|``; *Vertical Closure Rate*: ``|vz|``.
+- *Projected VMD*: 0 if the aircraft converge to co-altitude within the
+  lookahead ``T``, ``|sz + vz T|`` if they converge later, ``|sz|`` otherwise.
+- *Projected TCOA*: ``-sz / vz``, printed only when >= 0 (DAIDALUS returns
+  -infinity for ``vz == 0``, so co-altitude level traffic prints none).
 """
 
 from __future__ import annotations
@@ -39,6 +49,7 @@ __all__ = [
     "LOOKAHEAD",
     "TTHR_PHASE_I",
     "HorizontalMetrics",
+    "VerticalMetrics",
     "horizontal_closure_rate",
     "horizontal_metrics",
     "horizontal_separation",
@@ -47,6 +58,7 @@ __all__ = [
     "projected_hmd",
     "relative_speed",
     "taumod",
+    "vertical_metrics",
 ]
 
 DMOD_PHASE_I = 0.66 * NMI
@@ -275,6 +287,76 @@ def horizontal_metrics(
         tcpa=_scalar(np.asarray(tcpa)),
         dcpa=_scalar(_distance_at(s, v, tcpa)),
         taumod=_scalar(np.where(closing, (d * d - ss) / np.where(closing, sv, -1.0), np.nan)),
+    )
+
+
+@dataclass(frozen=True)
+class VerticalMetrics:
+    """DAIDALUS's vertical quantities for a batch of pairs, SI, arrays of shape ``(...)``.
+
+    Attributes
+    ----------
+    separation : ndarray
+        ``|sz|``, m.
+    closure_rate : ndarray
+        ``|vz|``, m/s: what DAIDALUS prints as "Vertical Closure Rate" (the
+        relative vertical speed, as its horizontal one).
+    vmd : ndarray
+        Vertical miss distance within the lookahead, m: 0 where the aircraft reach
+        co-altitude within it, ``|sz + vz T|`` where they converge later, ``|sz|``
+        otherwise.
+    tcoa : ndarray
+        Time to co-altitude ``-sz / vz``, s: negative while diverging, ``-inf``
+        when ``vz == 0`` (DAIDALUS prints neither).
+    """
+
+    separation: NDArray
+    closure_rate: NDArray
+    vmd: NDArray
+    tcoa: NDArray
+
+
+def vertical_metrics(
+    rel_z: ArrayLike, rel_vz: ArrayLike, *, lookahead: ArrayLike = LOOKAHEAD
+) -> VerticalMetrics:
+    """DAIDALUS's vertical quantities: separation, closure rate, VMD and TCOA.
+
+    ``rel_z = z_intruder - z_own`` (m) and ``rel_vz`` (m/s), straight projections
+    as DAIDALUS's ``ConflictData`` and ``Vertical.vmd`` compute them (for
+    ``H1_SUM.daa``, whose intruder climbs at 0 to 25 fpm, every row equals
+    DAIDALUS's own output to its last printed digit).
+
+    Raises
+    ------
+    InputError
+        For values that are not finite, or a negative or NaN ``lookahead``.
+
+    Examples
+    --------
+    >>> m = vertical_metrics(-33.0 * 0.3048, 6.25 * 0.3048 / 60.0)  # 33 ft below, 6.25 fpm up
+    >>> round(float(m.vmd) / 0.3048, 6), round(float(m.tcoa), 6)
+    (14.25, 316.8)
+    """
+    sz = np.asarray(rel_z, dtype=float)
+    vz = np.asarray(rel_vz, dtype=float)
+    for field, arr in (("rel_z", sz), ("rel_vz", vz)):
+        if not np.all(np.isfinite(arr)):
+            raise InputError(
+                "must be finite", field=field, value=rel_z if field == "rel_z" else rel_vz
+            )
+    sz, vz = np.broadcast_arrays(sz, vz)
+    horizon = _check_nonnegative(lookahead, "lookahead", finite=False)
+    moving = vz != 0.0
+    tcoa = np.where(moving, -sz / np.where(moving, vz, 1.0), -np.inf)
+    converging = sz * vz < 0.0
+    vmd = np.where(
+        converging, np.where(tcoa <= horizon, 0.0, np.abs(sz + horizon * vz)), np.abs(sz)
+    )
+    return VerticalMetrics(
+        separation=_scalar(np.abs(sz)),
+        closure_rate=_scalar(np.abs(vz)),
+        vmd=_scalar(vmd),
+        tcoa=_scalar(tcoa + 0.0),
     )
 
 
