@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from uavoid.cli import main
-from uavoid.errors import DaaFormatError, ScenarioError
+from uavoid.errors import DaaFormatError, InputError, ScenarioError
 from uavoid.io.daa import parse_daa, read_daa
 from uavoid.io.daa_scenario import (
     DAA_SAFETY_RADIUS,
@@ -303,6 +303,25 @@ def test_cli_runs_a_daa_file(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(argv) == 0
     out = capsys.readouterr().out
     assert "H0_0_120" in out and "Rp = 0.6583 NM" in out and "(kept)" in out
+    # and DO-365 horizontal well clear, flown and in the file's own flight
+    assert main(["run", str(SCENARIOS / "H1.daa"), "--dt", "0.5 s"]) == 0
+    line = capsys.readouterr().out.splitlines()[-1]
+    assert line.startswith("well clear            kept (DO-365 horizontal")
+    assert line.endswith("the file's flight: lost at 39 of 230 records, 165-203 s")
+
+
+def test_flown_well_clear_is_judged_on_the_recorded_flight() -> None:
+    from uavoid.sim.well_clear import horizontal_wcv_time
+
+    s = load_daa(SCENARIOS / "C1_0_120.daa")
+    seconds, wcv = horizontal_wcv_time(simulate(s, "near-optimal", dt=0.5)[0], s)
+    assert seconds == 0.0 and not wcv.any()
+    # flying straight on (the goal law) is in violation from 68 s, as the file's flight
+    straight = simulate(s, "goal", dt=0.5)[0]
+    seconds, wcv = horizontal_wcv_time(straight, s)
+    assert 40.0 < seconds < 50.0 and straight.t[wcv][0] == pytest.approx(68.0, abs=1.0)
+    with pytest.raises(InputError, match="recorded"):
+        horizontal_wcv_time(simulate(s, "goal", dt=0.5, record=False)[0], s)
 
 
 @pytest.mark.parametrize(

@@ -199,6 +199,8 @@ def run(args: argparse.Namespace) -> int:
     unit = scenario.display_units
     print(format_summary(metrics, unit=unit, safety_radius=scenario.safety_radius,
                          dt=result.dt))  # fmt: skip
+    if _is_daa(args.scenario) and scenario.intruders:
+        print(_well_clear(args.scenario, scenario, result))
 
     if outs["json"] is not None:
         text = json.dumps(metrics, indent=2) + "\n"
@@ -226,6 +228,42 @@ def run(args: argparse.Namespace) -> int:
         if path is not None:
             sys.stderr.write(f"wrote {path} ({key})\n")
     return 0
+
+
+def _is_daa(path: str) -> bool:
+    from uavoid.io.daa import DAA_SUFFIXES
+
+    return Path(path).suffix.lower() in DAA_SUFFIXES
+
+
+def _well_clear(path: str, scenario: Any, result: Any) -> str:
+    """The summary's line on DO-365 horizontal well clear: flown, and in the file's flight."""
+    import numpy as np
+
+    from uavoid.conflict.do365 import TTHR_PHASE_I, horizontal_metrics, horizontal_wcv
+    from uavoid.io.daa import read_daa
+    from uavoid.sim.well_clear import horizontal_wcv_time
+
+    seconds, _ = horizontal_wcv_time(result, scenario)
+    flown = "kept" if seconds == 0.0 else f"violated for {seconds:.1f} s"
+    # the file's own (unmitigated) flight, at its records, against the same traffic
+    enc = read_daa(path)
+    _, traffic, rel_pos, rel_vel = enc.relative()
+    dthr = scenario.safety_radius
+    m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dthr)
+    kept = {i.name for i in scenario.intruders}
+    mine = np.array([enc.names[a] in kept for a in enc.aircraft[traffic].tolist()], dtype=bool)
+    times = enc.time[enc.step[traffic]]
+    bad = np.unique(times[horizontal_wcv(m, dthr=dthr, tthr=TTHR_PHASE_I) & mine])
+    record = (
+        f"lost at {bad.size} of {enc.time.size} records, {bad[0]:g}-{bad[-1]:g} s"
+        if bad.size
+        else "kept"
+    )
+    return (
+        f"{'well clear':<21} {flown} (DO-365 horizontal, DTHR = Rp, TTHR {TTHR_PHASE_I:g} s); "
+        f"the file's flight: {record}"
+    )
 
 
 def _plot(path: Path, trace: Any, scenario: Any, common: dict[str, Any], title: str) -> None:
