@@ -12,10 +12,10 @@ from uavoid.cli import main
 DAIDALUS = Path(__file__).resolve().parents[2] / "shared" / "daidalus"
 H1 = DAIDALUS / "Scenarios" / "H1.daa"
 GOLD = DAIDALUS / "gold" / "DaidalusqAlerting-no_sum.csv"
-# gold columns: Time, Ownship, Traffic, then (after Alerter, Alert Level and the Times to
-# Volume of Alert) Horizontal and Vertical Separation, Horizontal and Vertical Closure
+# gold columns: Time, Ownship, Traffic, (not Alerter, Alert Level) the Times to Volume of
+# Alert (1) to (3), Horizontal and Vertical Separation, Horizontal and Vertical Closure
 # Rate, Projected HMD, VMD, TCPA, DCPA, TCOA and TAUMOD (WCV*)
-GOLD_COLUMNS = (0, 1, 2, *range(8, 18))
+GOLD_COLUMNS = (0, 1, 2, *range(5, 18))
 
 
 def _split(text: str) -> list[list[str]]:
@@ -36,16 +36,18 @@ def test_replays_daidalus_h1(tmp_path: Path, gold_lines: list[str], capsys) -> N
     # names row and units row exactly as DAIDALUS writes them
     assert ours[0] == ",".join(gold[0][k] for k in GOLD_COLUMNS)
     assert ours[1] == ",".join(gold[1][k] for k in GOLD_COLUMNS)
-    assert ours[0].startswith(" Time, Ownship, Traffic, Horizontal Separation")
-    assert ours[1] == "[s],,, [nmi], [ft], [knot], [fpm], [nmi], [ft], [s], [nmi], [s], [s]"
+    assert ours[0].startswith(" Time, Ownship, Traffic, Time to Volume of Alert(1)")
+    assert ours[1] == (
+        "[s],,, [s], [s], [s], [nmi], [ft], [knot], [fpm], [nmi], [ft], [s], [nmi], [s], [s]"
+    )
     mine, want = _split("\n".join(ours[2:])), _split("\n".join(gold_lines[2:]))
     assert len(mine) == len(want) == 230
     for row, ref in zip(mine, want, strict=True):
         ref = [ref[k] for k in GOLD_COLUMNS]
         assert row[:3] == ref[:3]
         assert [c == "" for c in row] == [c == "" for c in ref]  # TCOA, TAUMOD empty alike
-        got = np.array([float(c) for c in row[3:] if c])
-        exp = np.array([float(c) for c in ref[3:] if c])
+        got = np.array([float(c.replace("infty", "inf")) for c in row[3:] if c])
+        exp = np.array([float(c.replace("infty", "inf")) for c in ref[3:] if c])
         np.testing.assert_allclose(got, exp, rtol=1e-5, atol=5.1e-7, err_msg=f"t = {row[0]}")
     # in fact every printed digit agrees
     assert ours[2:] == [
@@ -59,8 +61,12 @@ def test_replays_daidalus_h1_sum_vertical_quantities_too(capsys) -> None:
     ours = capsys.readouterr().out.splitlines()
     gold = (DAIDALUS / "gold" / "DaidalusAlerting-sum.csv").read_text().splitlines()
     assert len(ours) == len(gold) == 2 + 203
-    assert ours == [",".join(line.split(",")[k] for k in GOLD_COLUMNS) for line in gold]
-    assert {"", "316.8", "158.4"} <= {row.split(",")[11].strip() for row in ours[2:]}
+    # (but for the times to the volumes of alert: DAIDALUS's, from its SUM configuration,
+    # widen the volumes by the stated uncertainty; uavoid's are DO_365B_no_SUM's)
+    geometry = [",".join(row.split(",")[:3] + row.split(",")[6:]) for row in ours]
+    columns = (0, 1, 2, *range(8, 18))
+    assert geometry == [",".join(line.split(",")[k] for k in columns) for line in gold]
+    assert {"", "316.8", "158.4"} <= {row.split(",")[14].strip() for row in ours[2:]}
 
 
 def test_table_to_stdout(capsys) -> None:
@@ -68,20 +74,11 @@ def test_table_to_stdout(capsys) -> None:
     lines = capsys.readouterr().out.splitlines()
     assert len(lines) == 232
     assert lines[0].split()[:3] == ["Time", "Ownship", "Traffic"]
+    # (TCOA, undefined for level traffic, is blank)
     assert lines[2].split() == [
-        "0.0",
-        "Ownship",
-        "Intruder",
-        "44.554796",
-        "0.0",
-        "799.951467",
-        "0.0",
-        "4.55919",
-        "0.0",
-        "200.507739",
-        "0.141336",
-        "200.465758",
-    ]  # fmt: skip (TCOA, undefined for level traffic, is blank)
+        "0.0", "Ownship", "Intruder", "165.268871", "165.268871", "165.268871", "44.554796",
+        "0.0", "799.951467", "0.0", "4.55919", "0.0", "200.507739", "0.141336", "200.465758",
+    ]  # fmt: skip
 
 
 def test_csv_to_stdout_and_units_on_options(capsys) -> None:
@@ -97,8 +94,9 @@ def test_csv_to_stdout_and_units_on_options(capsys) -> None:
     assert main(["conflicts", str(H1), "--csv", "-", "--dmod", "1nmi", "--lookahead", "60s"]) == 0
     changed = _split(capsys.readouterr().out)
     first = _split(default)[2]
-    assert changed[2][7] != first[7]  # HMD over 60 s
-    assert float(changed[2][12]) < float(first[12])  # a larger DMOD is reached sooner
+    assert changed[2][10] != first[10]  # HMD over 60 s
+    assert float(changed[2][15]) < float(first[15])  # a larger DMOD is reached sooner
+    assert changed[2][3] == "infty" != first[3]  # the volume is not entered within 60 s
 
 
 def test_plot(tmp_path: Path, capsys) -> None:

@@ -15,6 +15,7 @@ from uavoid.conflict.do365 import (
     DMOD_PHASE_I,
     LOOKAHEAD,
     TTHR_PHASE_I,
+    ZTHR_ALERTS,
     horizontal_closure_rate,
     horizontal_metrics,
     horizontal_separation,
@@ -23,6 +24,7 @@ from uavoid.conflict.do365 import (
     projected_hmd,
     relative_speed,
     taumod,
+    time_to_wcv,
     vertical_metrics,
 )
 from uavoid.errors import InputError
@@ -184,3 +186,27 @@ def test_vertical_metrics() -> None:
             vertical_metrics(**bad)
     with pytest.raises(InputError, match="lookahead"):
         vertical_metrics(0.0, 0.0, lookahead=-1.0)
+
+
+def test_time_to_wcv_is_when_the_projected_pair_enters_the_volume() -> None:
+    # random straight pairs: at the time found (and on from it, while inside) the pair
+    # projected there is in violation, and on a 0.05 s grid before it never is
+    rng = np.random.default_rng(5)
+    n = 400
+    s = np.concatenate([rng.uniform(-20000, 20000, (n, 2)), rng.uniform(-300, 300, (n, 1))], 1)
+    # (mostly closing, so that many enter within the lookahead)
+    v_h = -s[:, :2] * rng.uniform(0.002, 0.02, (n, 1)) + rng.normal(0.0, 40.0, (n, 2))
+    v = np.concatenate([v_h, rng.uniform(-5, 5, (n, 1))], 1)
+    zthr, t_grid = ZTHR_ALERTS[1], np.arange(0.0, LOOKAHEAD + 1e-9, 0.05)
+    t_in = time_to_wcv(s, v, zthr=zthr)
+    p = s[:, None, :] + v[:, None, :] * t_grid[None, :, None]  # (n, G, 3)
+    m = horizontal_metrics(p[..., :2], np.broadcast_to(v[:, None, :2], p[..., :2].shape))
+    inside = horizontal_wcv(m, dthr=DMOD_PHASE_I, tthr=TTHR_PHASE_I) & (np.abs(p[..., 2]) <= zthr)
+    first = np.where(inside.any(axis=1), t_grid[np.argmax(inside, axis=1)], np.inf)
+    finite = np.isfinite(t_in)
+    assert 20 < finite.sum() < n  # (some enter, 42 of 400; some do not)
+    np.testing.assert_array_equal(np.isfinite(first), finite)
+    assert np.all(first[finite] >= t_in[finite] - 1e-9)
+    assert np.all(first[finite] <= t_in[finite] + 0.05 + 1e-9)
+    with pytest.raises(InputError):
+        time_to_wcv([0.0, 0.0], [1.0, 0.0], zthr=zthr)

@@ -1,11 +1,13 @@
 """``uavoid conflicts FILE``: DO-365 conflict quantities of a DAIDALUS encounter file.
 
 Reads a ``.daa`` or ``.xyz`` file (:func:`uavoid.io.daa.read_daa`) and prints,
-for each time and traffic aircraft, the ten geometric columns of DAIDALUS's
-alerting output (horizontal and vertical separation, closure rate and miss
-distance, TCPA, DCPA, TCOA, TAUMOD), under DAIDALUS's own names, order and
-units (s, nmi, ft, knot, fpm) and with its number format (6 decimals, trailing
-zeros dropped), so that a CSV written here lines up with DAIDALUS's. TCOA and
+for each time and traffic aircraft, the times to DAIDALUS's three volumes of
+alert (those of ``DO_365B_no_SUM.conf``, :func:`uavoid.conflict.do365.time_to_wcv`)
+and the ten geometric columns of its alerting output (horizontal and vertical
+separation, closure rate and miss distance, TCPA, DCPA, TCOA, TAUMOD), under
+DAIDALUS's own names, order and units (s, nmi, ft, knot, fpm) and with its
+number format (6 decimals, trailing zeros dropped), so that a CSV written here
+lines up with DAIDALUS's. TCOA and
 TAUMOD cells are empty where DAIDALUS leaves them so: negative or undefined
 (not closing, level, inside DMOD). ``--plot`` draws the horizontal ones
 (:func:`uavoid.plot.plot_conflicts`).
@@ -26,7 +28,13 @@ from typing import Any
 import numpy as np
 
 from uavoid.cli import output_path, write_output
-from uavoid.conflict.do365 import horizontal_metrics, vertical_metrics
+from uavoid.conflict.do365 import (
+    TTHR_PHASE_I,
+    ZTHR_ALERTS,
+    horizontal_metrics,
+    time_to_wcv,
+    vertical_metrics,
+)
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
 from uavoid.scenario import MAX_LENGTH
@@ -38,6 +46,9 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("Time", "[s]"),
     ("Ownship", ""),
     ("Traffic", ""),
+    ("Time to Volume of Alert(1)", "[s]"),
+    ("Time to Volume of Alert(2)", "[s]"),
+    ("Time to Volume of Alert(3)", "[s]"),
     ("Horizontal Separation", "[nmi]"),
     ("Vertical Separation", "[ft]"),
     ("Horizontal Closure Rate", "[knot]"),
@@ -72,16 +83,24 @@ def format_number(value: float) -> str:
     return "0.0" if text == "-0.0" else text
 
 
-def _metrics(path: str | Path, *, dmod: float, lookahead: float) -> tuple[Any, ...]:
+def _metrics(
+    path: str | Path, *, dmod: float, lookahead: float, tthr: float = TTHR_PHASE_I
+) -> tuple[Any, ...]:
     """The file read, its ownship and traffic rows, their relative positions and metrics."""
     enc = read_daa(path)
     own, traffic, rel_pos, rel_vel = enc.relative()
     m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dmod, lookahead=lookahead)
     z = vertical_metrics(rel_pos[:, 2], rel_vel[:, 2], lookahead=lookahead)
-    return enc, own, traffic, rel_pos[:, :2], m, z
+    alerts = [
+        time_to_wcv(rel_pos, rel_vel, dthr=dmod, zthr=zthr, tthr=tthr, lookahead=lookahead)
+        for zthr in ZTHR_ALERTS
+    ]
+    return enc, own, traffic, rel_pos[:, :2], m, z, alerts
 
 
-def conflict_rows(path: str | Path, *, dmod: float, lookahead: float) -> list[list[str]]:
+def conflict_rows(
+    path: str | Path, *, dmod: float, lookahead: float, tthr: float = TTHR_PHASE_I
+) -> list[list[str]]:
     """The formatted rows of ``uavoid conflicts`` for one file, in file order.
 
     Parameters
@@ -98,11 +117,12 @@ def conflict_rows(path: str | Path, *, dmod: float, lookahead: float) -> list[li
     list of list of str
         One row per (time, traffic aircraft), the cells of :data:`COLUMNS`.
     """
-    enc, own, traffic, _, m, z = _metrics(path, dmod=dmod, lookahead=lookahead)
+    enc, own, traffic, _, m, z, alerts = _metrics(path, dmod=dmod, lookahead=lookahead, tthr=tthr)
     taumod = np.where(m.taumod >= 0.0, m.taumod, np.nan)  # DAIDALUS prints none < 0
     tcoa = np.where(z.tcoa >= 0.0, z.tcoa, np.nan)  # (nor these)
     numbers = np.stack(
         [
+            *alerts,
             m.separation / NMI,
             z.separation / FT,
             m.relative_speed / KT,  # what DAIDALUS calls the horizontal closure rate
@@ -177,7 +197,7 @@ def run(args: argparse.Namespace) -> int:
         from uavoid.plot import figure_path
 
         output_path(str(figure_path(args.plot, "--plot")), "--plot")
-    rows = conflict_rows(args.file, dmod=dmod, lookahead=lookahead)
+    rows = conflict_rows(args.file, dmod=dmod, lookahead=lookahead, tthr=tthr)
     if args.plot:
         _plot(args.file, dmod, lookahead, tthr, args.plot)
     if args.csv is None:
@@ -198,7 +218,7 @@ def run(args: argparse.Namespace) -> int:
 def _plot(path: str, dthr: float, lookahead: float, tthr: float, out: str) -> None:
     from uavoid.plot import plot_conflicts, save_figure
 
-    enc, _, traffic, rel_pos, m, _ = _metrics(path, dmod=dthr, lookahead=lookahead)
+    enc, _, traffic, rel_pos, m, _, _ = _metrics(path, dmod=dthr, lookahead=lookahead, tthr=tthr)
     fig = plot_conflicts(
         enc.time[enc.step[traffic]], enc.aircraft[traffic], rel_pos, m, names=enc.names,
         dthr=dthr, tthr=tthr, title=f"{Path(path).name}: DO-365 horizontal quantities",
@@ -213,9 +233,10 @@ def register(subparsers: Any) -> None:
         help="DO-365 conflict quantities of a DAIDALUS .daa/.xyz file",
         description=(
             "For each time and traffic aircraft of a DAIDALUS .daa or .xyz encounter file, "
-            "print the horizontal and vertical separation and closure rate (relative speeds, "
-            "as DAIDALUS), projected HMD, VMD, TCPA, DCPA, TCOA and TAUMOD under DAIDALUS's "
-            "column names and units."
+            "print the time to each DO-365 volume of alert (DO_365B_no_SUM's), the horizontal "
+            "and vertical separation and closure rate (relative speeds, as DAIDALUS), "
+            "projected HMD, VMD, TCPA, DCPA, TCOA and TAUMOD under DAIDALUS's column names "
+            "and units."
         ),
     )
     parser.add_argument("file", help="a DAIDALUS .daa (lat/lon) or .xyz (sx/sy/sz) file")
@@ -244,7 +265,7 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--tthr",
         default="35s",
-        help="TAUMOD threshold TTHR of the violations --plot shades (default: 35s, DO-365 "
-        "Phase I; DTHR is --dmod)",
+        help="TAUMOD threshold TTHR of the well-clear volumes, for the times to them and "
+        "the violations --plot shades (default: 35s, DO-365 Phase I; DTHR is --dmod)",
     )
     parser.set_defaults(func=run)

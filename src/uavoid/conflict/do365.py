@@ -48,6 +48,7 @@ __all__ = [
     "DMOD_PHASE_I",
     "LOOKAHEAD",
     "TTHR_PHASE_I",
+    "ZTHR_ALERTS",
     "HorizontalMetrics",
     "VerticalMetrics",
     "horizontal_closure_rate",
@@ -58,6 +59,7 @@ __all__ = [
     "projected_hmd",
     "relative_speed",
     "taumod",
+    "time_to_wcv",
     "vertical_metrics",
 ]
 
@@ -67,6 +69,8 @@ LOOKAHEAD = 180.0
 """Lookahead time of the DO-365 DAIDALUS configurations, s."""
 TTHR_PHASE_I = 35.0
 """DO-365 Phase I modified-tau threshold TTHR (DAIDALUS's DO_365A/B configurations), s."""
+ZTHR_ALERTS = (700.0 * 0.3048, 450.0 * 0.3048, 450.0 * 0.3048)
+"""m: the vertical thresholds ZTHR of the Phase I alert levels 1, 2, 3 (DO_365B_no_SUM)."""
 
 
 def _check_nonnegative(
@@ -378,3 +382,90 @@ def horizontal_wcv(metrics: HorizontalMetrics, *, dthr: float, tthr: float) -> N
     tau = metrics.taumod
     closing = np.isfinite(tau) & (tau >= 0.0) & (tau <= tthr)
     return np.asarray((metrics.separation <= dthr) | (closing & (metrics.dcpa <= dthr)), dtype=bool)
+
+
+def time_to_wcv(
+    rel_pos: ArrayLike,
+    rel_vel: ArrayLike,
+    *,
+    dthr: float = DMOD_PHASE_I,
+    zthr: float,
+    tthr: float = TTHR_PHASE_I,
+    lookahead: float = LOOKAHEAD,
+) -> NDArray:
+    """Time to a well-clear violation, projected straight: DAIDALUS's "Time to Volume of Alert".
+
+    The WCV_TAUMOD volume with TCOA = 0 (DAIDALUS's DO-365 configurations):
+    horizontally, DCPA <= DTHR and either the range within DTHR or closing with
+    ``0 <= TAUMOD <= TTHR`` (with DMOD = DTHR), which along the projection holds
+    from the first root of ``|s(t)|^2 + TTHR s(t).v = DTHR^2`` (or of
+    ``|s(t)| = DTHR``) until the range leaves DTHR; vertically ``|sz(t)| <= ZTHR``.
+    The time is that of entering both, 0 inside, ``inf`` if not within the
+    lookahead. For ``H1.daa`` (co-altitude) every row equals DAIDALUS's own
+    output for its three alert levels to the last printed digit.
+
+    Parameters
+    ----------
+    rel_pos, rel_vel : array_like, shape (..., 3)
+        Intruder minus ownship position (m) and velocity (m/s), east, north, up.
+    dthr, zthr, tthr : float
+        Distance (m), vertical (m) and modified-tau (s) thresholds.
+    lookahead : float
+        s.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        s.
+
+    Examples
+    --------
+    Head-on at 100 m/s from 10 km: TAUMOD reaches 35 s at 3,766 m, 62.3 s from now
+
+    >>> t = time_to_wcv([10000.0, 0.0, 0.0], [-100.0, 0.0, 0.0], dthr=1000.0, zthr=100.0)
+    >>> round(float(t), 3)
+    62.344
+    """
+    s = np.asarray(rel_pos, dtype=float)
+    v = np.asarray(rel_vel, dtype=float)
+    if s.shape[-1:] != (3,) or v.shape[-1:] != (3,):
+        raise InputError(f"expected shape (..., 3), got {s.shape} and {v.shape}", field="rel_pos")
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
+        raise InputError("must be finite", field="rel_pos")
+    for field, value in (("dthr", dthr), ("zthr", zthr), ("tthr", tthr), ("lookahead", lookahead)):
+        _check_nonnegative(value, field, finite=field != "lookahead")
+    s, v = np.broadcast_arrays(s, v)
+    sx, sy, sz = s[..., 0], s[..., 1], s[..., 2]
+    vx, vy, vz = v[..., 0], v[..., 1], v[..., 2]
+    ss, sv, vv = sx * sx + sy * sy, sx * vx + sy * vy, vx * vx + vy * vy
+    d2 = dthr * dthr
+    moving = vv > 0.0
+    safe_vv = np.where(moving, vv, 1.0)
+
+    def first_root(b: NDArray, c: NDArray) -> tuple[NDArray, NDArray]:
+        # the smaller root of vv t^2 + b t + c (and its larger), NaN without a real one
+        disc = b * b - 4.0 * vv * c
+        root = np.sqrt(np.where(disc >= 0.0, disc, np.nan))
+        return (-b - root) / (2.0 * safe_vv), (-b + root) / (2.0 * safe_vv)
+
+    # horizontally, with DCPA <= DTHR (else never): from the first time TAUMOD <= TTHR
+    # (the range within DTHR comes later, the tau root lying before the closest
+    # approach) until the range leaves DTHR; a pair not moving apart stays as it is
+    r_in, r_out = first_root(2.0 * sv, ss - d2)
+    t_in, _ = first_root(2.0 * sv + tthr * vv, ss + tthr * sv - d2)
+    near = ss - sv * sv / safe_vv <= d2
+    h_in = np.where(
+        moving, np.where(near, np.fmin(t_in, r_in), np.nan), np.where(ss <= d2, 0.0, np.nan)
+    )
+    h_out = np.where(moving, r_out, np.where(ss <= d2, np.inf, np.nan))
+    # vertically: |sz + vz t| <= ZTHR
+    still = vz == 0.0
+    safe_vz = np.where(still, 1.0, vz)
+    za, zb = (-zthr - sz) / safe_vz, (zthr - sz) / safe_vz
+    z_in = np.where(still, np.where(np.abs(sz) <= zthr, -np.inf, np.nan), np.minimum(za, zb))
+    z_out = np.where(still, np.where(np.abs(sz) <= zthr, np.inf, np.nan), np.maximum(za, zb))
+    with np.errstate(invalid="ignore"):
+        start = np.maximum(np.maximum(h_in, z_in), 0.0)
+        end = np.minimum(h_out, z_out)
+        ok = (start <= end) & (start <= lookahead)
+    return _scalar(np.where(ok, start, np.inf))
