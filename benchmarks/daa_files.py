@@ -6,8 +6,10 @@ v2.0.4's scenarios) becomes a scenario by :func:`uavoid.io.daa_scenario.load_daa
 record) and is flown by ``--law`` (near-optimal) three ways: as ``uavoid run
 FILE.daa`` flies it (traffic that a straight line fits to 1 m RMS, or within
 the position noise the file states, flies that line, other traffic a smoothed
-track), and with every aircraft a track, smoothed and interpolated
-(``straight_tol=None, noise_significance=None``). For each it prints whether
+track), and with every aircraft a track (``straight_tol=None,
+noise_significance=None``): smoothed (to the noise the file states, where it
+states one; else by cross-validation), smoothed by cross-validation whatever the
+file states (``stated_noise=False``), and interpolated. For each it prints whether
 the ownship arrives, its arrival time, the least separation in Rp, the sign
 changes of u, the time in DO-365 horizontal well-clear violation (DTHR = Rp,
 TTHR 35 s; :func:`uavoid.sim.well_clear.horizontal_wcv_time`), the traffic's
@@ -51,6 +53,7 @@ def main(argv: list[str] | None = None) -> int:
     ways = {
         "default": {},
         "smoothed": {"straight_tol": None, "noise_significance": None},
+        "cross-valid.": {"straight_tol": None, "noise_significance": None, "stated_noise": False},
         "interpolated": {"straight_tol": None, "noise_significance": None, "smoothing": False},
     }
     print(f"  {'file':<16} {'traffic':<12} {'arrived':>7} {'time [s]':>9} "

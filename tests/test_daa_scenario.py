@@ -62,8 +62,9 @@ def test_recorded_traffic_is_replayed_in_one_fixed_plane(smoothing: bool) -> Non
     s = daa_scenario(enc, smoothing=smoothing, straight_tol=None)
     (intruder,) = s.intruders
     assert intruder.name == "Intruder" and isinstance(intruder.motion, Track)
-    assert intruder.spec == {"model": "track", "records": 230, "smoothed": smoothing, "line": 4,
-                             "least_vertical_separation_m": 0.0}  # fmt: skip
+    by = {"smoothed_by": "cross-validation"} if smoothing else {}  # (H1 states no noise)
+    assert intruder.spec == {"model": "track", "records": 230, "smoothed": smoothing, **by,
+                             "line": 4, "least_vertical_separation_m": 0.0}  # fmt: skip
     pos, _ = _fixed_frame(enc, 0)
     recorded = pos[enc.aircraft == 1]
     # clean records: the smoother (cross-validated) keeps them to a few nm
@@ -346,3 +347,26 @@ def test_cli_errors_are_one_line(
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and needle in err[0], err
+
+
+def test_noisy_turning_traffic_is_smoothed_to_the_stated_noise() -> None:
+    # a 0.5 deg/s turn under 20 m of noise stated as 25 m: smoothed to that noise, its
+    # lateral acceleration is the turn's (0.52 m/s^2) nearly; cross-validated, 1.5
+    noisy = parse_daa(_sum_file(0.5, 20.0, "25"))
+    told = daa_scenario(noisy)
+    cv = daa_scenario(noisy, stated_noise=False)
+    assert told.intruders[0].spec["smoothed_by"] == "stated noise"
+    assert cv.intruders[0].spec["smoothed_by"] == "cross-validation"
+    t = np.arange(20.0, 100.0, 0.5)
+    a_told = np.abs(told.intruders[0].motion.lateral_acceleration(t)).max()
+    a_cv = np.abs(cv.intruders[0].motion.lateral_acceleration(t)).max()
+    assert a_told < 0.7 < a_cv
+    # the choice is part of the scenario (for a file that states noise; not otherwise)
+    assert told.content_hash() != cv.content_hash()
+    assert (
+        told.content["stated_noise"] is True
+        and "stated_noise" not in load_daa(SCENARIOS / "H1.daa").content
+    )
+    # H1_SUM's intruder as a track smoothed to its stated noise is its line again
+    s = load_daa(SCENARIOS / "H1_SUM.daa", straight_tol=None, noise_significance=None)
+    assert np.abs(s.intruders[0].motion.lateral_acceleration(t)).max() < 1e-6

@@ -321,6 +321,35 @@ def test_smoothed_track_keeps_a_turn_and_drops_the_noise() -> None:
         Track.smoothed(tk[:4], noisy[:4])
 
 
+def test_smoothed_to_the_stated_noise_keeps_the_turn_not_the_noise() -> None:
+    # a turn at 0.5 m/s^2 recorded every second with 20 m of noise, stated as 25 m: the
+    # cross-validated spline keeps accelerations of the noise, the stated noise does not
+    circle = Turn([[0.0, 0.0]], [0.3], 60.0, [0.5])
+    tk = np.arange(0.0, 90.0)
+    noisy = circle.position(tk[:, None]) + np.random.default_rng(3).normal(0.0, 20.0, (90, 1, 2))
+    t = np.linspace(25.0, 65.0, 41)[:, None]
+    cv, told = Track.smoothed(tk, noisy), Track.smoothed(tk, noisy, noise=25.0)
+    err_cv = np.abs(cv.lateral_acceleration(t) - 0.5).max()
+    err_told = np.abs(told.lateral_acceleration(t) - 0.5).max()
+    assert err_told < 0.1 < 0.5 < err_cv  # (0.04 and 0.99 m/s^2)
+    # (but the natural ends straighten it: within 5 s of its first and last records the
+    # turn is mostly lost, 0.03 m/s^2 at 5 s)
+    assert abs(float(told.lateral_acceleration(np.array([[5.0]]))[0, 0])) < 0.1
+    # its weighted residuals are the noise (the discrepancy principle), per coordinate
+    res = (told.positions - noisy) / 25.0
+    np.testing.assert_allclose(np.sum(res * res, axis=0), 90.0, rtol=1e-2)
+    # a noise per record and coordinate, (m, 2), as positions (m, 2) may be
+    again = Track.smoothed(tk, noisy[:, 0], noise=np.full((90, 2), 25.0))
+    np.testing.assert_allclose(again.positions, told.positions, rtol=0, atol=1e-9)
+    # records that a line fits within the noise: the line
+    line = Track.smoothed(tk, np.stack([50.0 * tk, 0.0 * tk], -1), noise=5.0)
+    assert np.abs(line.lateral_acceleration(t)).max() < 1e-9
+    for kwargs, match in (({"noise": 0.0}, "positive"), ({"noise": [1.0, 2.0, 3.0]}, "broadcast"),
+                          ({"noise": 25.0, "lam": 1.0}, "not both")):  # fmt: skip
+        with pytest.raises(InputError, match=match):
+            Track.smoothed(tk, noisy, **kwargs)
+
+
 # --- composite ----------------------------------------------------------------------------
 
 

@@ -73,7 +73,7 @@ def register(subparsers: Any) -> None:
         metavar="P",
         help="where the file states its position noise (s_EW_std...), traffic whose records "
         "a straight line fits within it, by a chi-square test at significance P, flies it "
-        '(default 0.001; "none" ignores the stated noise)',
+        '(default 0.001; "none": no line by the stated noise)',
     )
     p.set_defaults(func=run)
 

@@ -45,7 +45,8 @@ choice is a parameter:
   positions as a :class:`~uavoid.motion.Track` (before its first and after its
   last record it flies straight on): with five records or more, by default
   (``smoothing``), a smoothing spline whose smoothness generalised
-  cross-validation chooses (:meth:`~uavoid.motion.Track.smoothed`), because
+  cross-validation chooses (:meth:`~uavoid.motion.Track.smoothed`; or, where
+  the file states the records' noise, whose residuals are that noise), because
   recorded positions are rounded (a ``.daa`` file's 1e-6 deg is 0.1 m) or noisy
   and the interpolating spline through them has lateral accelerations a law
   takes for manoeuvres; otherwise the cubic spline through them. One
@@ -204,6 +205,7 @@ def daa_scenario(
     straight_tol: float | None = 1.0,
     vertical_threshold: float | None = DAA_VERTICAL_THRESHOLD,
     noise_significance: float | None = DAA_NOISE_SIGNIFICANCE,
+    stated_noise: bool = True,
     name: str | None = None,
 ) -> Scenario:
     """The scenario of a recorded DAIDALUS encounter (see the module docstring).
@@ -237,7 +239,12 @@ def daa_scenario(
         sensor-uncertainty columns ``s_EW_std``, ``s_NS_std``, ``s_EN_std``), an
         aircraft that the straight line does not fit to ``straight_tol`` still
         flies it when its residuals are that noise: a chi-square test at this
-        significance, in (0, 1) (1e-3; None: ignore the stated noise).
+        significance, in (0, 1) (1e-3; None: no line by the stated noise).
+    stated_noise : bool
+        Use the position uncertainty the file states (True): for the test above,
+        and, for a smoothed track, to set its smoothness so that its residuals
+        are that noise (:meth:`~uavoid.motion.Track.smoothed` with ``noise``)
+        instead of by cross-validation. False ignores it.
     name : str, optional
         The scenario's name (default: the file's stem, or ``"daa"``).
 
@@ -320,7 +327,8 @@ def daa_scenario(
     grid = np.union1d(np.append(np.arange(t0, t_goal, 1.0), t_goal), row_time)
     z, vz = enc.position[:, 2], enc.local_velocity[:, 2]
     z_own = _altitude(row_time[own_rows], z[own_rows], vz[own_rows], grid)
-    noise = _stated_noise(enc)
+    stated = _stated_noise(enc)  # (checked even where not used)
+    noise = stated if stated_noise else None
     intruders, separated = [], []
     for k, aircraft_name in enumerate(enc.names):
         if k == own_id:
@@ -344,9 +352,16 @@ def daa_scenario(
             spec |= fit
         else:
             smooth = smoothing and rows.size >= 5
-            make = Track.smoothed if smooth else Track
-            motion = make(row_time[rows] - t0, pos[rows])
             spec = {"model": "track", "records": int(rows.size), "smoothed": smooth}
+            sigma = None if cov is None else np.sqrt(np.stack([cov[:, 0, 0], cov[:, 1, 1]], -1))
+            if smooth and sigma is not None and bool(np.all(sigma > 0.0)):
+                motion = Track.smoothed(row_time[rows] - t0, pos[rows], noise=sigma)
+                spec["smoothed_by"] = "stated noise"
+            elif smooth:
+                motion = Track.smoothed(row_time[rows] - t0, pos[rows])
+                spec["smoothed_by"] = "cross-validation"
+            else:
+                motion = Track(row_time[rows] - t0, pos[rows])
         spec["line"] = int(enc.line[rows[0]])
         spec["least_vertical_separation_m"] = float(dz)
         intruders.append(Intruder(aircraft_name, motion, spec))
@@ -363,8 +378,8 @@ def daa_scenario(
     distance = float(np.hypot(*goal))
     # what the scenario is made of, for content_hash (a file's text or none)
     digest = hashlib.sha256()
-    stated = () if noise is None else (noise,)  # (a file's stated noise, where it has one)
-    for part in (pos, vel, z, vz, row_time, enc.aircraft.astype(np.int64), *stated):
+    told = () if stated is None else (stated,)  # (a file's stated noise, where it has one)
+    for part in (pos, vel, z, vz, row_time, enc.aircraft.astype(np.int64), *told):
         digest.update(np.ascontiguousarray(part).tobytes())
     digest.update("\n".join(enc.names).encode())
     stem = Path(source).stem if source else "daa"
@@ -396,8 +411,12 @@ def daa_scenario(
             "smoothing": smoothing,
             "straight_tol": straight_tol,
             "vertical_threshold": vertical_threshold,
-            # (only where the file states its noise: elsewhere it changes nothing)
-            **({} if noise is None else {"noise_significance": noise_significance}),
+            # (only where the file states its noise: elsewhere they change nothing)
+            **(
+                {}
+                if stated is None
+                else {"noise_significance": noise_significance, "stated_noise": stated_noise}
+            ),
         },
     )
 

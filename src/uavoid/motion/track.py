@@ -11,6 +11,7 @@ from typing import Any, ClassVar, Self
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline, PPoly, make_smoothing_spline
+from scipy.optimize import brentq
 
 from uavoid.errors import InputError
 from uavoid.motion.base import register_motion, strictly_increasing_times
@@ -37,6 +38,29 @@ def _checked_records(
     if bad.any():
         raise InputError("must be finite", field="positions", value=float(pos[bad][0]))
     return tk, pos
+
+
+def _discrepancy_spline(t: FloatArray, y: FloatArray, sigma: FloatArray) -> Any:
+    """The smoothing spline whose weighted residuals ``sum ((y - f) / sigma)^2`` are ``len(y)``.
+
+    The residual grows with ``lam``, from 0 (interpolation) to that of the
+    least-squares line; where even the line leaves less than the noise, the
+    line (the largest ``lam`` searched) is taken.
+    """
+    w = 1.0 / (sigma * sigma)
+    n = float(t.size)
+
+    def excess(log_lam: float) -> float:
+        f = make_smoothing_spline(t, y, w=w, lam=10.0**log_lam)
+        return float(np.sum(w * (f(t) - y) ** 2) - n)
+
+    lo, hi = -8.0, 16.0  # (log10 s^3: interpolation, and a line over any flight)
+    if excess(hi) <= 0.0:
+        return make_smoothing_spline(t, y, w=w, lam=10.0**hi)
+    if excess(lo) >= 0.0:
+        return make_smoothing_spline(t, y, w=w, lam=10.0**lo)
+    log_lam = brentq(excess, lo, hi, xtol=1e-3)
+    return make_smoothing_spline(t, y, w=w, lam=10.0**log_lam)
 
 
 @register_motion("track")
@@ -139,14 +163,31 @@ class Track:
         return np.where(speed > 0.0, cross / np.where(speed > 0.0, speed, 1.0), 0.0)
 
     @classmethod
-    def smoothed(cls, times: ArrayLike, positions: ArrayLike, lam: float | None = None) -> Track:
+    def smoothed(
+        cls,
+        times: ArrayLike,
+        positions: ArrayLike,
+        lam: float | None = None,
+        *,
+        noise: ArrayLike | None = None,
+    ) -> Track:
         """A track through noisy records: a smoothing cubic spline instead of the interpolating one.
 
         Each coordinate of each intruder is fitted by
         :func:`scipy.interpolate.make_smoothing_spline` (natural ends), which
-        minimises ``sum (p_i - f(t_i))^2 + lam * integral f''(t)^2 dt``; with
+        minimises ``sum w_i (p_i - f(t_i))^2 + lam * integral f''(t)^2 dt``. With
         ``lam`` None each coordinate's ``lam`` is chosen by generalised
-        cross-validation. Recorded positions are rounded or noisy (a DAIDALUS
+        cross-validation (``w_i = 1``), or, where the records' ``noise`` is
+        known, so that the residuals are that noise: ``w_i = 1 / sigma_i^2`` and
+        ``sum w_i r_i^2`` equal to the number of records (the discrepancy
+        principle of Reinsch, 1967; found by Brent's method on ``log10 lam``).
+        Cross-validation keeps more of noisy records' noise: on records of a
+        turn at 0.5 deg/s with 20 m of noise, stated as 25 m, it left lateral
+        accelerations up to 1.0 to 2.7 m/s^2 where the turn's is 0.52, and the
+        stated noise 0.56 to 0.58 (four seeds). The price of the stronger
+        smoothing is at the ends: the spline's natural ends straighten the last
+        and first 15 s or so of such records (a 0.5 m/s^2 turn reads 0.03 m/s^2
+        5 s from the end, about 0.23 at 15 s). Recorded positions are rounded or noisy (a DAIDALUS
         ``.daa`` file prints latitude to 1e-6 deg, 0.1 m; a sensor-uncertainty
         file adds metres of noise), and the interpolating spline turns that into
         lateral accelerations of tenths of m/s^2 and more, which a guidance law
@@ -162,6 +203,9 @@ class Track:
             Recorded positions (east, north), m.
         lam : float, optional
             Smoothing parameter, s^3 (>= 0; 0 interpolates with natural ends).
+        noise : array_like, optional
+            Standard deviation of each recorded coordinate, m (positive, finite),
+            broadcast to ``positions``; not with ``lam``.
 
         Raises
         ------
@@ -186,11 +230,29 @@ class Track:
             lam = float(lam)
             if not (np.isfinite(lam) and lam >= 0.0):
                 raise InputError("must be finite and >= 0", field="lam", value=lam)
+        sigma = None
+        if noise is not None:
+            if lam is not None:
+                raise InputError("give lam or noise, not both", field="noise")
+            given = np.asarray(noise, dtype=float)
+            if given.ndim == 2 and given.shape[0] == tk.size:  # ((m, 2), as the positions may be)
+                given = given[:, None, :]
+            try:
+                sigma = np.broadcast_to(given, pos.shape)
+            except ValueError:
+                raise InputError(
+                    f"cannot be broadcast to the positions' shape {pos.shape}", field="noise"
+                ) from None
+            if not (np.all(np.isfinite(sigma)) and np.all(sigma > 0.0)):
+                raise InputError("must be finite and positive", field="noise")
         coef = np.empty((4, tk.size - 1, *pos.shape[1:]))
         fitted = np.empty_like(pos)
         for i in range(pos.shape[1]):
             for k in range(2):
-                spline = make_smoothing_spline(tk, pos[:, i, k], lam=lam)
+                if sigma is None:
+                    spline = make_smoothing_spline(tk, pos[:, i, k], lam=lam)
+                else:
+                    spline = _discrepancy_spline(tk, pos[:, i, k], sigma[:, i, k])
                 pieces = PPoly.from_spline(spline)
                 coef[:, :, i, k] = pieces.c[:, np.diff(pieces.x) > 0.0]
                 fitted[:, i, k] = spline(tk)
