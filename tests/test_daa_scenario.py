@@ -279,7 +279,8 @@ def test_recordings_of_straight_traffic_are_flown_without_chattering(name: str) 
 def test_cli_flies_noisy_straight_traffic_straight(capsys: pytest.CaptureFixture[str]) -> None:
     # by the noise the file states (the default), or ignoring it by a looser RMS tolerance
     base = ["run", str(SCENARIOS / "H1_SUM.daa"), "--dt", "0.5 s"]
-    for extra in ([], ["--noise-test", "none", "--straight-tol", "30 m"]):
+    for extra in ([], ["--noise-test", "none", "--straight-tol", "30 m"],
+                  ["--straight-tol", "none"]):  # fmt: skip
         assert main(base + extra) == 0
         out = capsys.readouterr().out
         assert "(kept)" in out and "u sign changes        1" in out

@@ -61,7 +61,8 @@ def register(subparsers: Any) -> None:
     )
     daa.add_argument(
         "--straight-tol",
-        help='traffic whose records a straight line fits to this RMS flies it (default "1 m")',
+        help='traffic whose records a straight line fits to this RMS flies it (default "1 m"; '
+        '"none": no line by this test)',
     )
     daa.add_argument(
         "--zthr",
@@ -133,7 +134,7 @@ _DAA_OPTIONS = (  # (attribute, option, dimension, parameter, "none" allowed)
     ("rp", "--rp", "length", "safety_radius", False),
     ("turn_rate", "--turn-rate", "angular_rate", "max_turn_rate", False),
     ("goal_after", "--goal-after", "time", "goal_after", False),
-    ("straight_tol", "--straight-tol", "length", "straight_tol", False),
+    ("straight_tol", "--straight-tol", "length", "straight_tol", True),
     ("zthr", "--zthr", "length", "vertical_threshold", True),
     ("noise_test", "--noise-test", "dimensionless", "noise_significance", True),
 )
