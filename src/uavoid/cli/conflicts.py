@@ -117,7 +117,12 @@ def conflict_rows(
     list of list of str
         One row per (time, traffic aircraft), the cells of :data:`COLUMNS`.
     """
-    enc, own, traffic, _, m, z, alerts = _metrics(path, dmod=dmod, lookahead=lookahead, tthr=tthr)
+    return _rows(_metrics(path, dmod=dmod, lookahead=lookahead, tthr=tthr))
+
+
+def _rows(metrics: tuple[Any, ...]) -> list[list[str]]:
+    """:func:`conflict_rows` of the file's metrics (:func:`_metrics`)."""
+    enc, own, traffic, _, m, z, alerts = metrics
     taumod = np.where(m.taumod >= 0.0, m.taumod, np.nan)  # DAIDALUS prints none < 0
     tcoa = np.where(z.tcoa >= 0.0, z.tcoa, np.nan)  # (nor these)
     numbers = np.stack(
@@ -197,9 +202,10 @@ def run(args: argparse.Namespace) -> int:
         from uavoid.plot import figure_path
 
         output_path(str(figure_path(args.plot, "--plot")), "--plot")
-    rows = conflict_rows(args.file, dmod=dmod, lookahead=lookahead, tthr=tthr)
+    metrics = _metrics(args.file, dmod=dmod, lookahead=lookahead, tthr=tthr)
+    rows = _rows(metrics)
     if args.plot:
-        _plot(args.file, dmod, lookahead, tthr, args.plot)
+        _plot(metrics, args.file, dmod, tthr, args.plot)
     if args.csv is None:
         _write_table(rows, sys.stdout)
     elif args.csv == "-":
@@ -215,10 +221,10 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _plot(path: str, dthr: float, lookahead: float, tthr: float, out: str) -> None:
+def _plot(metrics: tuple[Any, ...], path: str, dthr: float, tthr: float, out: str) -> None:
     from uavoid.plot import plot_conflicts, save_figure
 
-    enc, _, traffic, rel_pos, m, _, _ = _metrics(path, dmod=dthr, lookahead=lookahead, tthr=tthr)
+    enc, _, traffic, rel_pos, m, _, _ = metrics
     fig = plot_conflicts(
         enc.time[enc.step[traffic]], enc.aircraft[traffic], rel_pos, m, names=enc.names,
         dthr=dthr, tthr=tthr, title=f"{Path(path).name}: DO-365 horizontal quantities",

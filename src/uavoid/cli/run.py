@@ -140,28 +140,32 @@ _DAA_OPTIONS = (  # (attribute, option, dimension, parameter, "none" allowed)
 )
 
 
-def _scenario(args: argparse.Namespace) -> Any:
-    """The scenario to fly: a DAIDALUS file with the DAA options, or any other."""
+def _scenario(args: argparse.Namespace) -> tuple[Any, Any]:
+    """The scenario to fly, and the DAIDALUS encounter it was made of (None for any other).
+
+    A DAIDALUS file is read once, with the DAA options; any other with none.
+    """
     from uavoid.errors import ScenarioError
-    from uavoid.io.daa import DAA_SUFFIXES
-    from uavoid.io.daa_scenario import load_daa
+    from uavoid.io.daa import read_daa
+    from uavoid.io.daa_scenario import daa_scenario
     from uavoid.io.scenario_file import load_scenario
 
     given = {o[1]: getattr(args, o[0]) for o in _DAA_OPTIONS if getattr(args, o[0]) is not None}
-    if Path(args.scenario).suffix.lower() not in DAA_SUFFIXES:
+    if not _is_daa(args.scenario):
         if given:
             option, value = next(iter(given.items()))
             raise InputError("only for a DAIDALUS .daa/.xyz file", field=option, value=value)
-        return load_scenario(args.scenario)
-    parameters = {
+        return load_scenario(args.scenario), None
+    parameters: dict[str, Any] = {
         key: None
         if may_be_none and given[option].strip().lower() == "none"
         else parse_quantity(given[option], dimension, field=option)
         for _, option, dimension, key, may_be_none in _DAA_OPTIONS
         if option in given
     }
+    enc = read_daa(args.scenario)
     try:  # (the scenario checks the values and names the parameter: the option here)
-        return load_daa(args.scenario, **parameters)
+        return daa_scenario(enc, **parameters), enc
     except ScenarioError as err:
         named = {o[3]: o[1] for o in _DAA_OPTIONS}.get(err.field or "")
         if named is None:
@@ -187,7 +191,7 @@ def run(args: argparse.Namespace) -> int:
     if outs["animate"] is not None and outs["animate"].suffix.lower() != ".gif":
         raise InputError("the animation is a GIF: use a .gif name", field="--animate",
                          value=args.animate)  # fmt: skip
-    scenario = _scenario(args)
+    scenario, encounter = _scenario(args)
     load_builtin_laws()
     law = make_law(args.law)
     try:
@@ -200,8 +204,8 @@ def run(args: argparse.Namespace) -> int:
     unit = scenario.display_units
     print(format_summary(metrics, unit=unit, safety_radius=scenario.safety_radius,
                          dt=result.dt))  # fmt: skip
-    if _is_daa(args.scenario) and scenario.intruders:
-        print(_well_clear(args.scenario, scenario, result))
+    if encounter is not None and scenario.intruders:
+        print(_well_clear(encounter, scenario, result))
 
     if outs["json"] is not None:
         text = json.dumps(metrics, indent=2) + "\n"
@@ -237,18 +241,16 @@ def _is_daa(path: str) -> bool:
     return Path(path).suffix.lower() in DAA_SUFFIXES
 
 
-def _well_clear(path: str, scenario: Any, result: Any) -> str:
+def _well_clear(enc: Any, scenario: Any, result: Any) -> str:
     """The summary's line on DO-365 horizontal well clear: flown, and in the file's flight."""
     import numpy as np
 
     from uavoid.conflict.do365 import TTHR_PHASE_I, horizontal_metrics, horizontal_wcv
-    from uavoid.io.daa import read_daa
     from uavoid.sim.well_clear import horizontal_wcv_time
 
     seconds, _ = horizontal_wcv_time(result, scenario)
     flown = "kept" if seconds == 0.0 else f"violated for {seconds:.1f} s"
     # the file's own (unmitigated) flight, at its records, against the same traffic
-    enc = read_daa(path)
     _, traffic, rel_pos, rel_vel = enc.relative()
     dthr = scenario.safety_radius
     m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dthr)

@@ -343,11 +343,9 @@ def vertical_metrics(
     """
     sz = np.asarray(rel_z, dtype=float)
     vz = np.asarray(rel_vz, dtype=float)
-    for field, arr in (("rel_z", sz), ("rel_vz", vz)):
+    for field, arr, given in (("rel_z", sz, rel_z), ("rel_vz", vz, rel_vz)):
         if not np.all(np.isfinite(arr)):
-            raise InputError(
-                "must be finite", field=field, value=rel_z if field == "rel_z" else rel_vz
-            )
+            raise InputError("must be finite", field=field, value=given)
     sz, vz = np.broadcast_arrays(sz, vz)
     horizon = _check_nonnegative(lookahead, "lookahead", finite=False)
     moving = vz != 0.0

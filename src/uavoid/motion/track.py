@@ -177,23 +177,23 @@ class Track:
         :func:`scipy.interpolate.make_smoothing_spline` (natural ends), which
         minimises ``sum w_i (p_i - f(t_i))^2 + lam * integral f''(t)^2 dt``. With
         ``lam`` None each coordinate's ``lam`` is chosen by generalised
-        cross-validation (``w_i = 1``), or, where the records' ``noise`` is
-        known, so that the residuals are that noise: ``w_i = 1 / sigma_i^2`` and
-        ``sum w_i r_i^2`` equal to the number of records (the discrepancy
-        principle of Reinsch, 1967; found by Brent's method on ``log10 lam``).
-        Cross-validation keeps more of noisy records' noise: on records of a
-        turn at 0.5 deg/s with 20 m of noise, stated as 25 m, it left lateral
-        accelerations up to 1.0 to 2.7 m/s^2 where the turn's is 0.52, and the
-        stated noise 0.56 to 0.58 (four seeds). The price of the stronger
-        smoothing is at the ends: the spline's natural ends straighten the last
-        and first 15 s or so of such records (a 0.5 m/s^2 turn reads 0.03 m/s^2
-        5 s from the end, about 0.23 at 15 s). Recorded positions are rounded or noisy (a DAIDALUS
-        ``.daa`` file prints latitude to 1e-6 deg, 0.1 m; a sensor-uncertainty
-        file adds metres of noise), and the interpolating spline turns that into
-        lateral accelerations of tenths of m/s^2 and more, which a guidance law
-        takes for manoeuvres. The smoother is not causal: the state at ``t``
-        depends on records after ``t``, as a replay's smoother, not a real-time
-        tracker, would give it. :attr:`positions` holds the fitted positions.
+        cross-validation (``w_i = 1``), or, where the records' ``noise`` is known,
+        so that the residuals are that noise: ``w_i = 1 / sigma_i^2`` and ``sum w_i
+        r_i^2`` equal to the number of records (the discrepancy principle of
+        Reinsch, 1967; found by Brent's method on ``log10 lam``). Cross-validation
+        keeps more of noisy records' noise: on records of a turn at 0.5 deg/s with
+        20 m of noise, stated as 25 m, it left lateral accelerations up to 1.0 to
+        2.7 m/s^2 where the turn's is 0.52, and the stated noise 0.56 to 0.58 (four
+        seeds). The price of the stronger smoothing is at the ends: the spline's
+        natural ends straighten the last and first 15 s or so of such records (a 0.5
+        m/s^2 turn reads 0.03 m/s^2 5 s from the end, about 0.23 at 15 s). Recorded
+        positions are rounded or noisy (a DAIDALUS ``.daa`` file prints latitude to
+        1e-6 deg, 0.1 m; a sensor-uncertainty file adds metres of noise), and the
+        interpolating spline turns that into lateral accelerations of tenths of
+        m/s^2 and more, which a guidance law takes for manoeuvres. The smoother is
+        not causal: the state at ``t`` depends on records after ``t``, as a replay's
+        smoother, not a real-time tracker, would give it. :attr:`positions` holds
+        the fitted positions.
 
         Parameters
         ----------
