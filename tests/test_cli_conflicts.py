@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from uavoid.cli import main
@@ -12,47 +11,26 @@ from uavoid.cli import main
 DAIDALUS = Path(__file__).resolve().parents[2] / "shared" / "daidalus"
 H1 = DAIDALUS / "Scenarios" / "H1.daa"
 GOLD = DAIDALUS / "gold" / "DaidalusqAlerting-no_sum.csv"
-# gold columns: Time, Ownship, Traffic, (not Alerter, Alert Level) the Times to Volume of
-# Alert (1) to (3), Horizontal and Vertical Separation, Horizontal and Vertical Closure
-# Rate, Projected HMD, VMD, TCPA, DCPA, TCOA and TAUMOD (WCV*)
-GOLD_COLUMNS = (0, 1, 2, *range(5, 18))
 
 
 def _split(text: str) -> list[list[str]]:
     return [[cell.strip() for cell in line.split(",")] for line in text.splitlines()]
 
 
-@pytest.fixture(scope="module")
-def gold_lines() -> list[str]:
-    return GOLD.read_text().splitlines()
-
-
-def test_replays_daidalus_h1(tmp_path: Path, gold_lines: list[str], capsys) -> None:
+def test_replays_daidalus_h1(tmp_path: Path, capsys) -> None:
+    """The whole of DAIDALUS's output for H1.daa: every column, every row, every byte."""
     out = tmp_path / "h1.csv"
     assert main(["conflicts", str(H1), "--csv", str(out)]) == 0
     assert "wrote 230 rows" in capsys.readouterr().out
     ours = out.read_text().splitlines()
-    gold = [line.split(",") for line in gold_lines]
-    # names row and units row exactly as DAIDALUS writes them
-    assert ours[0] == ",".join(gold[0][k] for k in GOLD_COLUMNS)
-    assert ours[1] == ",".join(gold[1][k] for k in GOLD_COLUMNS)
-    assert ours[0].startswith(" Time, Ownship, Traffic, Time to Volume of Alert(1)")
+    assert ours[0].startswith(" Time, Ownship, Traffic, Alerter, Alert Level, Time to Volume")
     assert ours[1] == (
-        "[s],,, [s], [s], [s], [nmi], [ft], [knot], [fpm], [nmi], [ft], [s], [nmi], [s], [s]"
+        "[s],,,,, [s], [s], [s], [nmi], [ft], [knot], [fpm], [nmi], [ft], [s], [nmi], [s], [s]"
     )
-    mine, want = _split("\n".join(ours[2:])), _split("\n".join(gold_lines[2:]))
-    assert len(mine) == len(want) == 230
-    for row, ref in zip(mine, want, strict=True):
-        ref = [ref[k] for k in GOLD_COLUMNS]
-        assert row[:3] == ref[:3]
-        assert [c == "" for c in row] == [c == "" for c in ref]  # TCOA, TAUMOD empty alike
-        got = np.array([float(c.replace("infty", "inf")) for c in row[3:] if c])
-        exp = np.array([float(c.replace("infty", "inf")) for c in ref[3:] if c])
-        np.testing.assert_allclose(got, exp, rtol=1e-5, atol=5.1e-7, err_msg=f"t = {row[0]}")
-    # in fact every printed digit agrees
-    assert ours[2:] == [
-        ",".join(line.split(",")[k] for k in GOLD_COLUMNS) for line in gold_lines[2:]
-    ]
+    levels = [row[4] for row in _split("\n".join(ours[2:]))]
+    # 2 from 112 s, 3 from 142 s to 205 s
+    assert [levels.count(x) for x in "0123"] == [136, 0, 30, 64]
+    assert out.read_bytes() == GOLD.read_bytes()
 
 
 def test_replays_daidalus_h1_sum_vertical_quantities_too(capsys) -> None:
@@ -61,23 +39,26 @@ def test_replays_daidalus_h1_sum_vertical_quantities_too(capsys) -> None:
     ours = capsys.readouterr().out.splitlines()
     gold = (DAIDALUS / "gold" / "DaidalusAlerting-sum.csv").read_text().splitlines()
     assert len(ours) == len(gold) == 2 + 203
-    # (but for the times to the volumes of alert: DAIDALUS's, from its SUM configuration,
-    # widen the volumes by the stated uncertainty; uavoid's are DO_365B_no_SUM's)
-    geometry = [",".join(row.split(",")[:3] + row.split(",")[6:]) for row in ours]
-    columns = (0, 1, 2, *range(8, 18))
-    assert geometry == [",".join(line.split(",")[k] for k in columns) for line in gold]
-    assert {"", "316.8", "158.4"} <= {row.split(",")[14].strip() for row in ours[2:]}
+    # (but for the alert level and the times to the volumes of alert: DAIDALUS's, from its
+    # SUM configuration, widen the volumes by the stated uncertainty; uavoid's are
+    # DO_365B_no_SUM's)
+    columns = (0, 1, 2, 3, *range(8, 18))
+    assert [",".join(row.split(",")[k] for k in columns) for row in ours] == [
+        ",".join(line.split(",")[k] for k in columns) for line in gold
+    ]
+    assert {"", "316.8", "158.4"} <= {row.split(",")[16].strip() for row in ours[2:]}
 
 
 def test_table_to_stdout(capsys) -> None:
     assert main(["conflicts", str(H1)]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert len(lines) == 232
-    assert lines[0].split()[:3] == ["Time", "Ownship", "Traffic"]
+    assert lines[0].split()[:6] == ["Time", "Ownship", "Traffic", "Alerter", "Alert", "Level"]
     # (TCOA, undefined for level traffic, is blank)
     assert lines[2].split() == [
-        "0.0", "Ownship", "Intruder", "165.268871", "165.268871", "165.268871", "44.554796",
-        "0.0", "799.951467", "0.0", "4.55919", "0.0", "200.507739", "0.141336", "200.465758",
+        "0.0", "Ownship", "Intruder", "1", "0", "165.268871", "165.268871", "165.268871",
+        "44.554796", "0.0", "799.951467", "0.0", "4.55919", "0.0", "200.507739", "0.141336",
+        "200.465758",
     ]  # fmt: skip
 
 
@@ -94,9 +75,27 @@ def test_csv_to_stdout_and_units_on_options(capsys) -> None:
     assert main(["conflicts", str(H1), "--csv", "-", "--dmod", "1nmi", "--lookahead", "60s"]) == 0
     changed = _split(capsys.readouterr().out)
     first = _split(default)[2]
-    assert changed[2][10] != first[10]  # HMD over 60 s
-    assert float(changed[2][15]) < float(first[15])  # a larger DMOD is reached sooner
-    assert changed[2][3] == "infty" != first[3]  # the volume is not entered within 60 s
+    assert changed[2][12] != first[12]  # HMD over 60 s
+    assert float(changed[2][17]) < float(first[17])  # a larger DMOD is reached sooner
+    assert changed[2][5] == "infty" != first[5]  # the volume is not entered within 60 s
+
+
+def test_alerting_options(capsys) -> None:
+    def levels(*options: str) -> list[int]:
+        assert main(["conflicts", str(H1), "--csv", "-", *options]) == 0
+        return [int(row[4]) for row in _split(capsys.readouterr().out)[2:]]
+
+    times = [float(row[0]) for row in _split(GOLD.read_text())[2:]]
+    default = levels()
+    assert levels("--alerting-times", "55 s, 0.9167 min ,25", "--m-of-n", " 2, 4") == default
+    first = {level: times[default.index(level)] for level in (2, 3)}
+    assert first == {2: 112.0, 3: 142.0}
+    # 1 of 1: each record's own level, a record sooner (54.07 s to the volume at 111 s)
+    raw = levels("--m-of-n", "1,1")
+    assert {level: times[raw.index(level)] for level in (2, 3)} == {2: 111.0, 3: 141.0}
+    assert times[len(raw) - raw[::-1].index(3)] == 204.0  # dropped at once, not at 206 s
+    later = levels("--alerting-times", "55s,30s,10s")  # level 1 alone from 112 s
+    assert later[default.index(2)] == 1 and times[later.index(2)] > 112.0
 
 
 def test_plot(tmp_path: Path, capsys) -> None:
@@ -128,6 +127,13 @@ def test_xyz_file(capsys) -> None:
         (["conflicts", str(H1), "--plot", "x.xyz"], "--plot = 'x.xyz'"),
         (["conflicts", str(H1), "--plot", "/nonexistent-dir/x.png"], "no such directory"),
         (["conflicts", str(H1), "--plot", "x.png", "--tthr", "3 ft"], "--tthr"),
+        (["conflicts", str(H1), "--alerting-times", "55s,55s"], "expected 3 times"),
+        (["conflicts", str(H1), "--alerting-times", "55s,55s,25ft"], "is not a time"),
+        (["conflicts", str(H1), "--alerting-times", "55,55,-1"], "'-1': must be >= 0"),
+        (["conflicts", str(H1), "--m-of-n", "2"], "--m-of-n = '2': expected two integers"),
+        (["conflicts", str(H1), "--m-of-n", "2.5,4"], "expected two integers"),
+        (["conflicts", str(H1), "--m-of-n", "5,4"], "expected 1 <= M <= N"),
+        (["conflicts", str(H1), "--m-of-n", "0,4"], "expected 1 <= M <= N"),
     ],
 )
 def test_errors_are_one_line_and_exit_2(argv: list[str], needle: str, capsys) -> None:
@@ -142,3 +148,18 @@ def test_malformed_file(tmp_path: Path, capsys) -> None:
     assert main(["conflicts", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"{bad}:3:" in err and "expected 8 values" in err
+
+
+def test_other_alerters_are_refused(tmp_path: Path, capsys) -> None:
+    text = (DAIDALUS / "Scenarios" / "H0_0_120.xyz").read_text().splitlines()
+    header = next(i for i, line in enumerate(text) if line.startswith("NAME"))
+    row = header + 3  # the first intruder row, alerter column 11
+    cells = text[row].split(", ")
+    assert cells[0] == "Intruder" and cells[10] == "1"
+    cells[10] = "2"
+    text[row] = ", ".join(cells)
+    bad = tmp_path / "alerter2.xyz"
+    bad.write_text("\n".join(text) + "\n")
+    assert main(["conflicts", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{bad}:{row + 1}: alerter = 2.0: only alerter 1" in err

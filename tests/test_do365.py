@@ -12,10 +12,13 @@ from hypothesis import strategies as st
 
 from uavoid.conflict.cpa import closest_approach
 from uavoid.conflict.do365 import (
+    ALERTING_M_OF_N,
+    ALERTING_TIMES_PHASE_I,
     DMOD_PHASE_I,
     LOOKAHEAD,
     TTHR_PHASE_I,
     ZTHR_ALERTS,
+    alert_levels,
     horizontal_closure_rate,
     horizontal_metrics,
     horizontal_separation,
@@ -210,3 +213,82 @@ def test_time_to_wcv_is_when_the_projected_pair_enters_the_volume() -> None:
     assert np.all(first[finite] <= t_in[finite] + 0.05 + 1e-9)
     with pytest.raises(InputError):
         time_to_wcv([0.0, 0.0], [1.0, 0.0], zthr=zthr)
+
+
+def test_alerting_defaults_match_do365b_configurations() -> None:
+    for name, times in (("DO_365B_no_SUM", ALERTING_TIMES_PHASE_I), ("DO_365B_SUM", (50, 50, 25))):
+        conf = (DAIDALUS / "Configurations" / f"{name}.conf").read_text()
+        assert f"alerting_m = {ALERTING_M_OF_N[0]}\n" in conf
+        assert f"alerting_n = {ALERTING_M_OF_N[1]}\n" in conf
+        alerter = "DWC_Phase_I" if name.endswith("no_SUM") else "DWC_Phase_I_SUM"
+        for level, t in enumerate(times, start=1):
+            assert f"{alerter}_alert_{level}_alerting_time = {float(t)} [s]\n" in conf
+
+
+def test_alert_levels_reproduce_daidalus_gold() -> None:
+    """H1.daa from the times computed here; H1_SUM.daa from those DAIDALUS printed."""
+    enc = read_daa(DAIDALUS / "Scenarios" / "H1.daa")
+    _, _, rel_pos, rel_vel = enc.relative()
+    times = np.stack([time_to_wcv(rel_pos, rel_vel, zthr=z) for z in ZTHR_ALERTS], axis=-1)
+    rows = _gold("DaidalusqAlerting-no_sum.csv")
+    np.testing.assert_array_equal(alert_levels(times), [int(r[4]) for r in rows])
+    # the SUM configuration's alerting times (50, 50, 25 s) on its own times to the volumes
+    rows = _gold("DaidalusAlerting-sum.csv")
+    printed = np.array([[float(r[k].replace("infty", "inf")) for k in (5, 6, 7)] for r in rows])
+    want = np.array([int(r[4]) for r in rows])
+    np.testing.assert_array_equal(alert_levels(printed, alerting_times=(50, 50, 25)), want)
+    assert np.flatnonzero(want)[0] == np.flatnonzero(printed[:, 1] <= 50.0)[0] + 1  # 2 of 4
+    # (with the other configuration's times the level would come at 111 s, not 116 s)
+    assert not np.array_equal(alert_levels(printed), want)
+
+
+def _alert_levels_by_loop(tv: np.ndarray, at: list[float], m: int, n: int, pair: list[int]):
+    history: dict[int, list[int]] = {}
+    out = []
+    for row, p in zip(tv, pair, strict=True):
+        raw = max([i + 1 for i in range(len(at)) if row[i] <= at[i]], default=0)
+        last = ([0] * n + history.setdefault(p, []) + [raw])[-n:]
+        history[p].append(raw)
+        out.append(max(level for level in range(len(at) + 1) if sum(x >= level for x in last) >= m))
+    return out
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    rows=st.lists(
+        st.tuples(
+            st.integers(0, 2),
+            st.lists(st.sampled_from([0.0, 10.0, 30.0, 60.0, math.inf]), min_size=3, max_size=3),
+        ),
+        max_size=40,
+    ),
+    mn=st.tuples(st.integers(1, 6), st.integers(0, 5)).map(lambda t: (t[0], t[0] + t[1])),
+    at=st.lists(st.sampled_from([0.0, 10.0, 25.0, 55.0]), min_size=3, max_size=3),
+)
+def test_alert_levels_is_m_of_n_per_pair(rows, mn, at) -> None:
+    pair = [p for p, _ in rows]
+    tv = np.array([t for _, t in rows], dtype=float).reshape(len(rows), 3)
+    got = alert_levels(tv, alerting_times=at, m_of_n=mn, pair=pair)
+    assert got.dtype == np.int64 and got.shape == (len(rows),)
+    assert got.tolist() == _alert_levels_by_loop(tv, at, *mn, pair)
+
+
+@pytest.mark.parametrize(
+    ("args", "kwargs", "field"),
+    [
+        ([[1.0, 2.0]], {"alerting_times": [1.0]}, "times_to_volume"),
+        ([[[np.nan]]], {}, "times_to_volume"),
+        ([[[-1.0, 0.0, 0.0]]], {}, "times_to_volume"),
+        ([[[1.0, 2.0]]], {}, "alerting_times"),
+        ([[[1.0]]], {"alerting_times": [np.inf]}, "alerting_times"),
+        ([[[1.0]]], {"alerting_times": [1.0], "m_of_n": (3, 2)}, "m_of_n"),
+        ([[[1.0]]], {"alerting_times": [1.0], "m_of_n": (0, 2)}, "m_of_n"),
+        ([[[1.0]]], {"alerting_times": [1.0], "m_of_n": (1.5, 2)}, "m_of_n"),
+        ([[[1.0]]], {"alerting_times": [1.0], "m_of_n": (1,)}, "m_of_n"),
+        ([[[1.0]]], {"alerting_times": [1.0], "pair": [0, 1]}, "pair"),
+    ],
+)
+def test_alert_levels_rejects_bad_input(args, kwargs, field) -> None:
+    with pytest.raises(InputError) as err:
+        alert_levels(*args, **kwargs)
+    assert err.value.field == field

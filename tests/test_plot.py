@@ -144,3 +144,11 @@ def test_plot_conflicts_draws_and_checks_its_rows() -> None:
         with pytest.raises(InputError) as err:
             plot_conflicts(*args, m, names=["own", "T"], dthr=1222.0)
         assert err.value.field == field
+    levels = np.minimum(t // 15, 3).astype(int)
+    fig = plot_conflicts(t, who, rel, m, names=["own", "T"], dthr=1222.0, alert_levels=levels)
+    assert len(fig.axes) == 4
+    assert [x.get_text() for x in fig.axes[3].get_yticklabels()][::3] == ["none", "warning"]
+    for bad in (levels[:-1], levels + 1):
+        with pytest.raises(InputError) as err:
+            plot_conflicts(t, who, rel, m, names=["own", "T"], dthr=1222.0, alert_levels=bad)
+        assert err.value.field == "alert_levels"

@@ -1,16 +1,17 @@
 """``uavoid conflicts FILE``: DO-365 conflict quantities of a DAIDALUS encounter file.
 
 Reads a ``.daa`` or ``.xyz`` file (:func:`uavoid.io.daa.read_daa`) and prints,
-for each time and traffic aircraft, the times to DAIDALUS's three volumes of
-alert (those of ``DO_365B_no_SUM.conf``, :func:`uavoid.conflict.do365.time_to_wcv`)
-and the ten geometric columns of its alerting output (horizontal and vertical
-separation, closure rate and miss distance, TCPA, DCPA, TCOA, TAUMOD), under
-DAIDALUS's own names, order and units (s, nmi, ft, knot, fpm) and with its
-number format (6 decimals, trailing zeros dropped), so that a CSV written here
-lines up with DAIDALUS's. TCOA and
-TAUMOD cells are empty where DAIDALUS leaves them so: negative or undefined
-(not closing, level, inside DMOD). ``--plot`` draws the horizontal ones
-(:func:`uavoid.plot.plot_conflicts`).
+for each time and traffic aircraft, DAIDALUS's alerter (1; a file naming another
+is refused) and alert level (:func:`uavoid.conflict.do365.alert_levels`), the
+times to DAIDALUS's three volumes of alert (those of ``DO_365B_no_SUM.conf``,
+:func:`uavoid.conflict.do365.time_to_wcv`) and the ten geometric columns of its
+alerting output (horizontal and vertical separation, closure rate and miss
+distance, TCPA, DCPA, TCOA, TAUMOD), under DAIDALUS's own names, order and units
+(s, nmi, ft, knot, fpm) and with its number format (6 decimals, trailing zeros
+dropped), so that a CSV written here lines up with DAIDALUS's. TCOA and TAUMOD
+cells are empty where DAIDALUS leaves them so: negative or undefined (not
+closing, level, inside DMOD). ``--plot`` draws the horizontal ones and the alert
+levels (:func:`uavoid.plot.plot_conflicts`).
 
 Quantities on the command line may carry units ("0.66nmi", "180 s"); a bare
 number is SI. Defaults are those of ``DO_365B_no_SUM.conf``.
@@ -29,8 +30,12 @@ import numpy as np
 
 from uavoid.cli import output_path, write_output
 from uavoid.conflict.do365 import (
+    ALERTING_M_OF_N,
+    ALERTING_TIMES_PHASE_I,
+    MAX_ALERTING_N,
     TTHR_PHASE_I,
     ZTHR_ALERTS,
+    alert_levels,
     horizontal_metrics,
     time_to_wcv,
     vertical_metrics,
@@ -46,6 +51,8 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("Time", "[s]"),
     ("Ownship", ""),
     ("Traffic", ""),
+    ("Alerter", ""),
+    ("Alert Level", ""),
     ("Time to Volume of Alert(1)", "[s]"),
     ("Time to Volume of Alert(2)", "[s]"),
     ("Time to Volume of Alert(3)", "[s]"),
@@ -84,22 +91,56 @@ def format_number(value: float) -> str:
 
 
 def _metrics(
-    path: str | Path, *, dmod: float, lookahead: float, tthr: float = TTHR_PHASE_I
+    path: str | Path,
+    *,
+    dmod: float,
+    lookahead: float,
+    tthr: float = TTHR_PHASE_I,
+    alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
+    m_of_n: tuple[int, int] = ALERTING_M_OF_N,
 ) -> tuple[Any, ...]:
     """The file read, its ownship and traffic rows, their relative positions and metrics."""
     enc = read_daa(path)
     own, traffic, rel_pos, rel_vel = enc.relative()
+    _check_alerter(enc, traffic)
     m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dmod, lookahead=lookahead)
     z = vertical_metrics(rel_pos[:, 2], rel_vel[:, 2], lookahead=lookahead)
     alerts = [
         time_to_wcv(rel_pos, rel_vel, dthr=dmod, zthr=zthr, tthr=tthr, lookahead=lookahead)
         for zthr in ZTHR_ALERTS
     ]
-    return enc, own, traffic, rel_pos[:, :2], m, z, alerts
+    pair = enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
+    levels = alert_levels(
+        np.stack(alerts, axis=-1), alerting_times=alerting_times, m_of_n=m_of_n, pair=pair
+    )
+    return enc, own, traffic, rel_pos[:, :2], m, z, alerts, levels
+
+
+def _check_alerter(enc: Any, traffic: np.ndarray) -> None:
+    """Refuse traffic that a file assigns to another alerter than DAIDALUS's first."""
+    alerter = enc.extras.get("alerter")
+    if alerter is None:
+        return
+    bad = np.flatnonzero(alerter[traffic] != 1.0)
+    if bad.size:
+        row = int(traffic[bad[0]])
+        raise InputError(
+            "only alerter 1 (DO_365B's DWC_Phase_I volumes) is computed",
+            field="alerter",
+            value=float(alerter[row]),
+            source=enc.source,
+            line=int(enc.line[row]),
+        )
 
 
 def conflict_rows(
-    path: str | Path, *, dmod: float, lookahead: float, tthr: float = TTHR_PHASE_I
+    path: str | Path,
+    *,
+    dmod: float,
+    lookahead: float,
+    tthr: float = TTHR_PHASE_I,
+    alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
+    m_of_n: tuple[int, int] = ALERTING_M_OF_N,
 ) -> list[list[str]]:
     """The formatted rows of ``uavoid conflicts`` for one file, in file order.
 
@@ -111,18 +152,28 @@ def conflict_rows(
         TAUMOD distance threshold, m.
     lookahead : float
         Lookahead of the projected HMD, s.
+    tthr : float
+        TAUMOD threshold of the volumes of alert, s.
+    alerting_times : sequence of 3 float
+        The alerting times of alert levels 1, 2, 3, s.
+    m_of_n : (int, int)
+        The alert levels' M-of-N filter (:func:`uavoid.conflict.do365.alert_levels`).
 
     Returns
     -------
     list of list of str
         One row per (time, traffic aircraft), the cells of :data:`COLUMNS`.
     """
-    return _rows(_metrics(path, dmod=dmod, lookahead=lookahead, tthr=tthr))
+    metrics = _metrics(
+        path, dmod=dmod, lookahead=lookahead, tthr=tthr, alerting_times=alerting_times,
+        m_of_n=m_of_n,
+    )  # fmt: skip
+    return _rows(metrics)
 
 
 def _rows(metrics: tuple[Any, ...]) -> list[list[str]]:
     """:func:`conflict_rows` of the file's metrics (:func:`_metrics`)."""
-    enc, own, traffic, _, m, z, alerts = metrics
+    enc, own, traffic, _, m, z, alerts, levels = metrics
     taumod = np.where(m.taumod >= 0.0, m.taumod, np.nan)  # DAIDALUS prints none < 0
     tcoa = np.where(z.tcoa >= 0.0, z.tcoa, np.nan)  # (nor these)
     numbers = np.stack(
@@ -146,8 +197,10 @@ def _rows(metrics: tuple[Any, ...]) -> list[list[str]]:
     own_names = [names[i] for i in enc.aircraft[own].tolist()]
     traffic_names = [names[i] for i in enc.aircraft[traffic].tolist()]
     return [
-        [format_number(t), o, x, *(format_number(v) for v in row)]
-        for t, o, x, row in zip(times, own_names, traffic_names, numbers, strict=True)
+        [format_number(t), o, x, "1", str(level), *(format_number(v) for v in row)]
+        for t, o, x, level, row in zip(
+            times, own_names, traffic_names, levels.tolist(), numbers, strict=True
+        )
     ]
 
 
@@ -170,7 +223,7 @@ def _write_table(rows: list[list[str]], out: Any) -> None:
     widths = [
         max(len(names[j]), len(units[j]), *(len(r[j]) for r in rows)) for j in range(len(names))
     ]
-    text_columns = (1, 2)
+    text_columns = (1, 2)  # (the names; the rest, numbers, right-aligned)
 
     def line(cells: Sequence[str]) -> str:
         return "  ".join(
@@ -193,16 +246,42 @@ def _quantity(text: str, kind: str, option: str, top: float = math.inf) -> float
     return value
 
 
+def _alerting_times(text: str) -> tuple[float, ...]:
+    parts = text.split(",")
+    if len(parts) != len(ZTHR_ALERTS):
+        raise InputError(
+            f"expected {len(ZTHR_ALERTS)} times separated by commas, for alert levels 1 to 3",
+            field="--alerting-times",
+            value=text,
+        )
+    return tuple(_quantity(part, "time", "--alerting-times", 1e6) for part in parts)
+
+
+def _m_of_n(text: str) -> tuple[int, int]:
+    parts = [part.strip() for part in text.split(",")]
+    if len(parts) != 2 or not all(part.isdecimal() for part in parts):
+        raise InputError("expected two integers M,N", field="--m-of-n", value=text)
+    m, n = int(parts[0]), int(parts[1])
+    if not 1 <= m <= n <= MAX_ALERTING_N:
+        raise InputError(f"expected 1 <= M <= N <= {MAX_ALERTING_N}", field="--m-of-n", value=text)
+    return m, n
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``uavoid conflicts``; returns the exit status."""
     dmod = _quantity(args.dmod, "length", "--dmod", MAX_LENGTH)
     lookahead = _quantity(args.lookahead, "time", "--lookahead")
     tthr = _quantity(args.tthr, "time", "--tthr", 1e6)
+    alerting_times = _alerting_times(args.alerting_times)
+    m_of_n = _m_of_n(args.m_of_n)
     if args.plot:  # (checked before the file is read)
         from uavoid.plot import figure_path
 
         output_path(str(figure_path(args.plot, "--plot")), "--plot")
-    metrics = _metrics(args.file, dmod=dmod, lookahead=lookahead, tthr=tthr)
+    metrics = _metrics(
+        args.file, dmod=dmod, lookahead=lookahead, tthr=tthr, alerting_times=alerting_times,
+        m_of_n=m_of_n,
+    )  # fmt: skip
     rows = _rows(metrics)
     if args.plot:
         _plot(metrics, args.file, dmod, tthr, args.plot)
@@ -224,10 +303,11 @@ def run(args: argparse.Namespace) -> int:
 def _plot(metrics: tuple[Any, ...], path: str, dthr: float, tthr: float, out: str) -> None:
     from uavoid.plot import plot_conflicts, save_figure
 
-    enc, _, traffic, rel_pos, m, _, _ = metrics
+    enc, _, traffic, rel_pos, m, _, _, levels = metrics
     fig = plot_conflicts(
         enc.time[enc.step[traffic]], enc.aircraft[traffic], rel_pos, m, names=enc.names,
-        dthr=dthr, tthr=tthr, title=f"{Path(path).name}: DO-365 horizontal quantities",
+        dthr=dthr, tthr=tthr, alert_levels=levels,
+        title=f"{Path(path).name}: DO-365 horizontal quantities and DAIDALUS alert levels",
     )  # fmt: skip
     save_figure(fig, out)
 
@@ -239,7 +319,8 @@ def register(subparsers: Any) -> None:
         help="DO-365 conflict quantities of a DAIDALUS .daa/.xyz file",
         description=(
             "For each time and traffic aircraft of a DAIDALUS .daa or .xyz encounter file, "
-            "print the time to each DO-365 volume of alert (DO_365B_no_SUM's), the horizontal "
+            "print DAIDALUS's alert level (alerting times, then M of N), the time to each "
+            "DO-365 volume of alert (DO_365B_no_SUM's), the horizontal "
             "and vertical separation and closure rate (relative speeds, as DAIDALUS), "
             "projected HMD, VMD, TCPA, DCPA, TCOA and TAUMOD under DAIDALUS's column names "
             "and units."
@@ -273,5 +354,20 @@ def register(subparsers: Any) -> None:
         default="35s",
         help="TAUMOD threshold TTHR of the well-clear volumes, for the times to them and "
         "the violations --plot shades (default: 35s, DO-365 Phase I; DTHR is --dmod)",
+    )
+    parser.add_argument(
+        "--alerting-times",
+        default="55s,55s,25s",
+        metavar="T1,T2,T3",
+        help="alerting times of alert levels 1, 2 and 3: a level is raised when its volume "
+        "is entered within its time (default: 55s,55s,25s, DO_365B's DWC_Phase_I; bare "
+        "numbers: s)",
+    )
+    parser.add_argument(
+        "--m-of-n",
+        default="2,4",
+        metavar="M,N",
+        help="the alert level is the highest that at least M of the pair's last N records "
+        "raise (default: 2,4, DAIDALUS's alerting_m and alerting_n)",
     )
     parser.set_defaults(func=run)

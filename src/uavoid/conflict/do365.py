@@ -34,6 +34,8 @@ altitude and vertical speed), checked the same way against ``H1_SUM.daa``
 
 from __future__ import annotations
 
+import operator
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,12 +47,15 @@ from uavoid.scenario import MAX_LENGTH
 from uavoid.units import NMI
 
 __all__ = [
+    "ALERTING_M_OF_N",
+    "ALERTING_TIMES_PHASE_I",
     "DMOD_PHASE_I",
     "LOOKAHEAD",
     "TTHR_PHASE_I",
     "ZTHR_ALERTS",
     "HorizontalMetrics",
     "VerticalMetrics",
+    "alert_levels",
     "horizontal_closure_rate",
     "horizontal_metrics",
     "horizontal_separation",
@@ -71,6 +76,12 @@ TTHR_PHASE_I = 35.0
 """DO-365 Phase I modified-tau threshold TTHR (DAIDALUS's DO_365A/B configurations), s."""
 ZTHR_ALERTS = (700.0 * 0.3048, 450.0 * 0.3048, 450.0 * 0.3048)
 """m: the vertical thresholds ZTHR of the Phase I alert levels 1, 2, 3 (DO_365B_no_SUM)."""
+ALERTING_TIMES_PHASE_I = (55.0, 55.0, 25.0)
+"""s: the alerting times of the Phase I alert levels 1, 2, 3 (DO_365B_no_SUM's DWC_Phase_I)."""
+ALERTING_M_OF_N = (2, 4)
+"""DAIDALUS's ``alerting_m`` and ``alerting_n`` in its DO-365 configurations."""
+MAX_ALERTING_N = 1000
+"""The longest M-of-N window :func:`alert_levels` accepts (records)."""
 
 
 def _check_nonnegative(
@@ -467,3 +478,96 @@ def time_to_wcv(
         end = np.minimum(h_out, z_out)
         ok = (start <= end) & (start <= lookahead)
     return _scalar(np.where(ok, start, np.inf))
+
+
+def alert_levels(
+    times_to_volume: ArrayLike,
+    *,
+    alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
+    m_of_n: tuple[int, int] = ALERTING_M_OF_N,
+    pair: ArrayLike | None = None,
+) -> NDArray[np.int64]:
+    """DAIDALUS's alert level of each record: alerting times, then an M-of-N filter.
+
+    A record's raw level is the highest level ``i`` (1-based) whose volume is
+    entered within its alerting time, ``times_to_volume[:, i-1] <= alerting_times[i-1]``,
+    and 0 if none is. The level reported is the highest ``L`` that at least ``M``
+    of the pair's last ``N`` raw levels (this record's and the ``N - 1`` before it,
+    0 before the first) reach: so an alert is raised on its ``M``-th record and
+    dropped ``N - M + 1`` records after its last one. For DAIDALUS's own output on
+    ``H1.daa`` (``DO_365B_no_SUM``: 55, 55 and 25 s, 2 of 4, with this module's
+    :func:`time_to_wcv`) and on ``H1_SUM.daa`` (``DO_365B_SUM``: 50, 50 and 25 s,
+    applied to the times its gold file prints) this gives every row.
+
+    Not modelled: DAIDALUS's ``hysteresis_time`` and ``persistence_time`` (5 s and
+    4 s in its DO-365 configurations) and its early alerting, which looks at its
+    guidance bands within ``early_alerting_time``. In both gold files no record
+    is more than 5 s from the last, every alert lasts more than 4 s and no early
+    alert is raised, so none of them changes a row there; elsewhere, an alert
+    shorter than the persistence time or an early alert would read differently
+    in DAIDALUS.
+
+    Parameters
+    ----------
+    times_to_volume : array_like, shape (k, levels)
+        Each record's time (s) to each level's volume (:func:`time_to_wcv`;
+        ``inf`` for never, 0 inside).
+    alerting_times : sequence of float, length levels
+        s, per level.
+    m_of_n : (int, int)
+        ``M`` and ``N``, ``1 <= M <= N``.
+    pair : array_like of int, shape (k,), optional
+        Which pair (ownship, traffic aircraft) each record is of; each pair is
+        filtered on its own records, taken in the order given (time order).
+        Default: all one pair.
+
+    Returns
+    -------
+    ndarray of int64, shape (k,)
+        0 (none) to ``levels``.
+
+    Examples
+    --------
+    A volume entered within the alerting time from the third record on: the
+    alert comes on the fourth (2 of 4) and goes three records after the last.
+
+    >>> t = [[90.0], [60.0], [50.0], [40.0], [np.inf], [np.inf], [np.inf]]
+    >>> alert_levels(t, alerting_times=[55.0]).tolist()
+    [0, 0, 0, 1, 1, 1, 0]
+    """
+    tv = np.asarray(times_to_volume, dtype=float)
+    if tv.ndim != 2:
+        raise InputError(f"expected shape (k, levels), got {tv.shape}", field="times_to_volume")
+    if np.isnan(tv).any() or (tv < 0.0).any():
+        raise InputError("must be >= 0 (inf for never), not NaN", field="times_to_volume")
+    at = _check_nonnegative(alerting_times, "alerting_times", finite=True)
+    if at.shape != (tv.shape[1],):
+        raise InputError(
+            f"expected {tv.shape[1]} alerting times, one per level",
+            field="alerting_times",
+            value=alerting_times,
+        )
+    try:
+        m, n = (operator.index(x) for x in m_of_n)
+    except (TypeError, ValueError):
+        raise InputError("expected two integers (M, N)", field="m_of_n", value=m_of_n) from None
+    if not 1 <= m <= n <= MAX_ALERTING_N:
+        raise InputError(f"expected 1 <= M <= N <= {MAX_ALERTING_N}", field="m_of_n", value=m_of_n)
+    k = tv.shape[0]
+    group = np.zeros(k, dtype=np.int64) if pair is None else np.asarray(pair)
+    if group.shape != (k,):
+        raise InputError(f"expected shape ({k},), got {group.shape}", field="pair")
+    hit = tv <= at
+    levels = tv.shape[1]
+    raw = np.where(hit.any(axis=1), levels - np.argmax(hit[:, ::-1], axis=1), 0)
+    order = np.lexsort((np.arange(k), group))  # by pair, then as given
+    sorted_raw, sorted_group = raw[order], group[order]
+    window = np.zeros((k, n), dtype=np.int64)
+    for lag in range(min(n, k)):  # window[:, lag]: the raw level lag records before
+        same = sorted_group[lag:] == sorted_group[: k - lag]
+        window[lag:, lag] = np.where(same, sorted_raw[: k - lag], 0)
+    # (a pair's records are contiguous once sorted, so a lag that stays in the
+    # pair sees only that pair's records)
+    out = np.empty(k, dtype=np.int64)
+    out[order] = np.sort(window, axis=1)[:, n - m]  # the M-th largest of the window
+    return out

@@ -25,6 +25,7 @@ def plot_conflicts(
     names: Sequence[str],
     dthr: float,
     tthr: float = TTHR_PHASE_I,
+    alert_levels: ArrayLike | None = None,
     title: str | None = None,
 ) -> Figure:
     """Each traffic aircraft relative to the ownship, and its DO-365 quantities over time.
@@ -33,7 +34,8 @@ def plot_conflicts(
     round the ownship and each aircraft's closest recorded point. Right, the
     horizontal separation and projected HMD (NM) above, the projected TAUMOD and
     TCPA (s) below, with DTHR and TTHR; the times of a horizontal well-clear
-    violation (:func:`uavoid.conflict.do365.horizontal_wcv`) are shaded.
+    violation (:func:`uavoid.conflict.do365.horizontal_wcv`) are shaded. With
+    ``alert_levels``, a third panel steps through each aircraft's alert level.
 
     Parameters
     ----------
@@ -49,6 +51,9 @@ def plot_conflicts(
         Aircraft names.
     dthr, tthr : float
         Distance (m) and modified-tau (s) thresholds.
+    alert_levels : array_like of int, shape (n,), optional
+        Each row's DAIDALUS alert level, 0 to 3
+        (:func:`uavoid.conflict.do365.alert_levels`).
     title : str, optional
         Figure title.
 
@@ -67,13 +72,22 @@ def plot_conflicts(
             raise InputError(f"expected shape {t.shape}, got {arr.shape}", field=field)
     if rel.shape != (t.size, 2):
         raise InputError(f"expected shape ({t.size}, 2), got {rel.shape}", field="rel_pos")
+    levels = None if alert_levels is None else np.asarray(alert_levels)
+    if levels is not None and (
+        levels.shape != t.shape or not np.all((levels >= 0) & (levels <= 3))
+    ):
+        raise InputError(f"expected {t.size} levels of 0 to 3", field="alert_levels")
     wcv = horizontal_wcv(metrics, dthr=dthr, tthr=tthr)
 
-    fig = new_figure(13.0, 6.0)
-    grid = fig.add_gridspec(2, 2, width_ratios=(1.0, 1.5))
+    fig = new_figure(13.0, 6.0 if levels is None else 7.5)
+    grid = fig.add_gridspec(
+        2 if levels is None else 3, 2, width_ratios=(1.0, 1.5),
+        height_ratios=None if levels is None else (2.0, 2.0, 1.0),
+    )  # fmt: skip
     plane = fig.add_subplot(grid[:, 0])
     dist = fig.add_subplot(grid[0, 1])
     tau = fig.add_subplot(grid[1, 1], sharex=dist)
+    alert = None if levels is None else fig.add_subplot(grid[2, 1], sharex=dist)
     ring = np.linspace(0.0, 2.0 * np.pi, 361)
     plane.fill(dthr / NMI * np.cos(ring), dthr / NMI * np.sin(ring), color="tab:red", alpha=0.12)
     plane.plot(0.0, 0.0, "k^", label="ownship")
@@ -91,6 +105,8 @@ def plot_conflicts(
         taumod = np.where(metrics.taumod[rows] >= 0.0, metrics.taumod[rows], np.nan)
         tau.plot(tk, taumod, color=color, label=f"{name}: TAUMOD")
         tau.plot(tk, metrics.tcpa[rows], ":", color=color, label=f"{name}: TCPA")
+        if alert is not None and levels is not None:
+            alert.step(tk, levels[rows], where="post", color=color, label=name)
         if wcv[rows].any():
             for ax in (dist, tau):
                 ax.fill_between(
@@ -109,7 +125,14 @@ def plot_conflicts(
     dist.legend(loc="upper right", fontsize="small")
     dist.grid(alpha=0.3)
     tau.axhline(tthr, color="tab:red", lw=0.8, ls="--", label="TTHR")
-    tau.set_xlabel("time [s]    (shaded: horizontal well-clear violation)")
+    (tau if alert is None else alert).set_xlabel(
+        "time [s]    (shaded: horizontal well-clear violation)"
+    )
+    if alert is not None:
+        alert.set_yticks(range(4), ["none", "preventive", "corrective", "warning"])
+        alert.set_ylim(-0.3, 3.3)
+        alert.set_ylabel("alert level")
+        alert.grid(alpha=0.3)
     tau.set_ylabel("time [s]")
     tau.set_ylim(bottom=0.0)
     tau.legend(loc="upper right", fontsize="small")
