@@ -12,7 +12,9 @@ states one; else by cross-validation), smoothed by cross-validation whatever the
 file states (``stated_noise=False``), and interpolated. For each it prints whether
 the ownship arrives, its arrival time, the least separation in Rp, the sign
 changes of u, the time in DO-365 horizontal well-clear violation (DTHR = Rp,
-TTHR 35 s; :func:`uavoid.sim.well_clear.horizontal_wcv_time`), the traffic's
+TTHR 35 s; :func:`uavoid.sim.well_clear.horizontal_wcv_time`), the highest
+DAIDALUS alert level the flight raises (horizontal, every 1 s, 2 of 4;
+:func:`uavoid.sim.well_clear.horizontal_alert_levels`), the traffic's
 models and the largest lateral acceleration of
 their replayed tracks (noise, for every one of these files: their traffic flies
 straight). Nothing is asserted or tuned.
@@ -36,7 +38,7 @@ from uavoid import __version__  # noqa: E402
 from uavoid.io.daa import DAA_SUFFIXES  # noqa: E402
 from uavoid.io.daa_scenario import load_daa  # noqa: E402
 from uavoid.sim import simulate  # noqa: E402
-from uavoid.sim.well_clear import horizontal_wcv_time  # noqa: E402
+from uavoid.sim.well_clear import horizontal_alert_levels, horizontal_wcv_time  # noqa: E402
 
 DEFAULT_DIR = Path(__file__).resolve().parents[2] / "shared" / "daidalus" / "Scenarios"
 
@@ -57,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
         "interpolated": {"straight_tol": None, "noise_significance": None, "smoothing": False},
     }
     print(f"  {'file':<16} {'traffic':<12} {'arrived':>7} {'time [s]':>9} "
-          f"{'least sep':>10} {'sign ch.':>8} {'WCV [s]':>8}  {'models':<8} "
+          f"{'least sep':>10} {'sign ch.':>8} {'WCV [s]':>8} {'alert':>5}  {'models':<8} "
           f"{'max |a| [m/s^2]':>16}")  # fmt: skip
     for path in files:
         for way, parameters in ways.items():
@@ -67,11 +69,12 @@ def main(argv: list[str] | None = None) -> int:
             models = ",".join(i.motion.name for i in s.intruders)
             res = simulate(s, args.law, record=True)
             wcv, _ = horizontal_wcv_time(res[0], s)
+            _, levels = horizontal_alert_levels(res[0], s)
             print(
                 f"  {path.name:<16} {way:<12} "
                 f"{'yes' if res.arrived[0] else 'NO':>7} {res.arrival_time_s[0]:>9.2f} "
                 f"{res.min_separation_ratio[0]:>8.4f}Rp {res.turn_rate_sign_changes[0]:>8d} "
-                f"{wcv:>8.1f}  {models:<8} {acc:>16.2g}"
+                f"{wcv:>8.1f} {int(levels.max(initial=0)):>5d}  {models:<8} {acc:>16.2g}"
             )
     return 0
 

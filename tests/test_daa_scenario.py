@@ -307,9 +307,12 @@ def test_cli_runs_a_daa_file(capsys: pytest.CaptureFixture[str]) -> None:
     assert "H0_0_120" in out and "Rp = 0.6583 NM" in out and "(kept)" in out
     # and DO-365 horizontal well clear, flown and in the file's own flight
     assert main(["run", str(SCENARIOS / "H1.daa"), "--dt", "0.5 s"]) == 0
-    line = capsys.readouterr().out.splitlines()[-1]
+    line, alerts = capsys.readouterr().out.splitlines()[-2:]
     assert line.startswith("well clear            kept (DO-365 horizontal")
     assert line.endswith("the file's flight: lost at 39 of 230 records, 165-203 s")
+    # and DAIDALUS's alert levels: the law turns before any is raised; the file's, its gold
+    assert alerts.startswith("alerts                none (DAIDALUS's levels, horizontal")
+    assert alerts.endswith("the file's flight: highest warning (from 142 s), alerted 112-205 s")
 
 
 def test_flown_well_clear_is_judged_on_the_recorded_flight() -> None:
@@ -324,6 +327,28 @@ def test_flown_well_clear_is_judged_on_the_recorded_flight() -> None:
     assert 40.0 < seconds < 50.0 and straight.t[wcv][0] == pytest.approx(68.0, abs=1.0)
     with pytest.raises(InputError, match="recorded"):
         horizontal_wcv_time(simulate(s, "goal", dt=0.5, record=False)[0], s)
+
+
+def test_flown_alert_levels_of_straight_flight_are_daidalus_gold() -> None:
+    """Flying H1.daa's ownship straight on raises, at each record, DAIDALUS's own levels."""
+    from uavoid.sim.well_clear import horizontal_alert_levels
+
+    gold = (SCENARIOS.parent / "gold" / "DaidalusqAlerting-no_sum.csv").read_text()
+    want = [int(row.split(",")[4]) for row in gold.splitlines()[2:]]
+    s = load_daa(SCENARIOS / "H1.daa")
+    times, levels = horizontal_alert_levels(simulate(s, "goal", dt=0.5)[0], s)
+    assert levels.shape == (times.size, 1) and levels.dtype == np.int64
+    np.testing.assert_array_equal(times[: len(want)], np.arange(len(want)))
+    np.testing.assert_array_equal(levels[: len(want), 0], want)
+    assert not levels[len(want) :].any()  # (the flight goes on to its goal, past the file)
+    # the law raises none
+    _, levels = horizontal_alert_levels(simulate(s, "near-optimal", dt=0.5)[0], s)
+    assert not levels.any()
+    with pytest.raises(InputError, match="recorded"):
+        horizontal_alert_levels(simulate(s, "goal", dt=0.5, record=False)[0], s)
+    with pytest.raises(InputError) as err:
+        horizontal_alert_levels(simulate(s, "goal", dt=0.5)[0], s, period=0.0)
+    assert err.value.field == "period"
 
 
 @pytest.mark.parametrize(

@@ -205,7 +205,7 @@ def run(args: argparse.Namespace) -> int:
     print(format_summary(metrics, unit=unit, safety_radius=scenario.safety_radius,
                          dt=result.dt))  # fmt: skip
     if encounter is not None and scenario.intruders:
-        print(_well_clear(encounter, scenario, result))
+        print("\n".join(_daa_lines(encounter, scenario, result)))
 
     if outs["json"] is not None:
         text = json.dumps(metrics, indent=2) + "\n"
@@ -241,31 +241,69 @@ def _is_daa(path: str) -> bool:
     return Path(path).suffix.lower() in DAA_SUFFIXES
 
 
-def _well_clear(enc: Any, scenario: Any, result: Any) -> str:
-    """The summary's line on DO-365 horizontal well clear: flown, and in the file's flight."""
+def _daa_lines(enc: Any, scenario: Any, result: Any) -> list[str]:
+    """The summary's lines on DO-365 well clear and DAIDALUS's alerts: flown, and in the file.
+
+    Both horizontal (co-altitude), with DTHR = Rp; the file's own (unmitigated)
+    flight at its records, against the same traffic.
+    """
     import numpy as np
 
-    from uavoid.conflict.do365 import TTHR_PHASE_I, horizontal_metrics, horizontal_wcv
-    from uavoid.sim.well_clear import horizontal_wcv_time
+    from uavoid.conflict.do365 import (
+        TTHR_PHASE_I,
+        ZTHR_ALERTS,
+        alert_levels,
+        horizontal_metrics,
+        horizontal_wcv,
+        time_to_wcv,
+    )
+    from uavoid.sim.well_clear import horizontal_alert_levels, horizontal_wcv_time
 
     seconds, _ = horizontal_wcv_time(result, scenario)
     flown = "kept" if seconds == 0.0 else f"violated for {seconds:.1f} s"
-    # the file's own (unmitigated) flight, at its records, against the same traffic
-    _, traffic, rel_pos, rel_vel = enc.relative()
-    dthr = scenario.safety_radius
-    m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dthr)
+    own, traffic, rel_pos, rel_vel = enc.relative()
     kept = {i.name for i in scenario.intruders}
     mine = np.array([enc.names[a] in kept for a in enc.aircraft[traffic].tolist()], dtype=bool)
+    own, traffic, rel_pos, rel_vel = own[mine], traffic[mine], rel_pos[mine], rel_vel[mine]
+    rel_pos[:, 2] = rel_vel[:, 2] = 0.0  # (horizontal)
+    dthr = scenario.safety_radius
+    m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dthr)
     times = enc.time[enc.step[traffic]]
-    bad = np.unique(times[horizontal_wcv(m, dthr=dthr, tthr=TTHR_PHASE_I) & mine])
+    bad = np.unique(times[horizontal_wcv(m, dthr=dthr, tthr=TTHR_PHASE_I)])
     record = (
         f"lost at {bad.size} of {enc.time.size} records, {bad[0]:g}-{bad[-1]:g} s"
         if bad.size
         else "kept"
     )
-    return (
+    # DAIDALUS's alert levels, the highest over the traffic at each time
+    at, levels = horizontal_alert_levels(result, scenario)
+    to_volume = [time_to_wcv(rel_pos, rel_vel, dthr=dthr, zthr=z) for z in ZTHR_ALERTS]
+    pair = enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
+    file_levels = alert_levels(np.stack(to_volume, axis=-1), pair=pair)
+    record_times, slot = np.unique(times, return_inverse=True)
+    highest = np.zeros(record_times.size, dtype=np.int64)
+    np.maximum.at(highest, slot, file_levels)
+    return [
         f"{'well clear':<21} {flown} (DO-365 horizontal, DTHR = Rp, TTHR {TTHR_PHASE_I:g} s); "
-        f"the file's flight: {record}"
+        f"the file's flight: {record}",
+        f"{'alerts':<21} {_alerted(at, levels.max(axis=1))} (DAIDALUS's levels, horizontal, "
+        f"DTHR = Rp, every 1 s, 2 of 4); the file's flight: {_alerted(record_times, highest)}",
+    ]
+
+
+ALERT_NAMES = ("none", "preventive", "corrective", "warning")
+"""DO-365's names of the alert levels 0 to 3."""
+
+
+def _alerted(times: Any, levels: Any) -> str:
+    """``highest warning (from 142 s), alerted 112-205 s``, or ``none``."""
+    top = int(levels.max(initial=0))
+    if top == 0:
+        return "none"
+    on = times[levels > 0]
+    return (
+        f"highest {ALERT_NAMES[top]} (from {times[levels == top][0]:.0f} s), "
+        f"alerted {on[0]:.0f}-{on[-1]:.0f} s"
     )
 
 
