@@ -242,6 +242,25 @@ def test_traffic_vertically_clear_all_flight_long_is_left_out() -> None:
     assert err.value.field == "vertical_threshold"
 
 
+def test_vertical_filter_is_exact_and_does_not_grow_with_the_time_span() -> None:
+    # Diver, 500 ft above, descends through the ownship's altitude at 0.25 s after 1 s
+    # records: least separation exactly 0 (a grid of seconds read 1000 fpm x 0.25 s)
+    diver = """NAME sx sy sz trk gs vs time
+[none] [nmi] [nmi] [ft] [deg] [knot] [fpm] [s]
+Ownship 0.0 0.0 5000 0 120 0 0
+Diver 0.0 6.0 5500 180 120 -120000 0
+Ownship 0.0 0.04 5000 0 120 0 1
+Diver 0.0 5.96 3500 180 120 -120000 1
+"""
+    s = daa_scenario(parse_daa(diver), vertical_threshold=1.0)
+    assert s.intruders[0].spec["least_vertical_separation_m"] == 0.0
+    # records 1e9 s apart: the filter used to sample every second in between (8 GB)
+    far = LAYERED.replace(" 1.2\n", " 1e9\n")
+    s = daa_scenario(parse_daa(far), vertical_threshold=None)
+    assert [i.name for i in s.intruders] == ["High", "Climber"]
+    assert s.intruders[0].spec["least_vertical_separation_m"] == pytest.approx(460 * FT)
+
+
 def test_cli_zthr(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     path = tmp_path / "layered.xyz"
     path.write_text(LAYERED)

@@ -321,12 +321,12 @@ def daa_scenario(
 
     t0 = float(enc.time[0])
     row_time = enc.time[enc.step]
-    # the flight's times for the vertical filter: every second and every record, from
-    # the first record to the goal's time
+    # the vertical filter, from the first record to the goal's time: every altitude is
+    # linear between its aircraft's records and beyond them, so the difference of two is
+    # linear between the records of either and its least magnitude is at one of them or
+    # 0 where it changes sign (exact; a dense grid would grow with the file's time span)
     t_goal = float(row_time[last]) + goal_after
-    grid = np.union1d(np.append(np.arange(t0, t_goal, 1.0), t_goal), row_time)
     z, vz = enc.position[:, 2], enc.local_velocity[:, 2]
-    z_own = _altitude(row_time[own_rows], z[own_rows], vz[own_rows], grid)
     stated = _stated_noise(enc)  # (checked even where not used)
     noise = stated if stated_noise else None
     intruders, separated = [], []
@@ -334,7 +334,13 @@ def daa_scenario(
         if k == own_id:
             continue
         rows = np.flatnonzero(enc.aircraft == k)
-        dz = np.abs(_altitude(row_time[rows], z[rows], vz[rows], grid) - z_own).min()
+        knots = np.union1d(row_time[np.concatenate([own_rows, rows])], [t0, t_goal])
+        knots = knots[(knots >= t0) & (knots <= t_goal)]
+        gap = _altitude(row_time[rows], z[rows], vz[rows], knots) - _altitude(
+            row_time[own_rows], z[own_rows], vz[own_rows], knots
+        )
+        crosses = bool(np.any(np.sign(gap[1:]) * np.sign(gap[:-1]) < 0.0))
+        dz = 0.0 if crosses else float(np.abs(gap).min())
         if vertical_threshold is not None and dz > vertical_threshold:
             separated.append(aircraft_name)
             continue
