@@ -109,6 +109,8 @@ def _line_of(text: str, fragment: str) -> int:
          "1e300 ft/s"),
         ('max_time = "600 s"', 'max_time = "-1 s"', "simulation.max_time", "-1 s"),
         ('"0.1 rad/s"', '"0 deg/s"', "ownship.max_turn_rate", "0 deg/s"),
+        # (a turn of a year: the law's predictions at its end took hours a step)
+        ('"0.1 rad/s"', '"1e-6 rad/s"', "ownship.max_turn_rate", "1e-6 rad/s"),
         ('radius = "6000 ft"', 'radius = "0 ft"', "separation.radius", "0 ft"),
         ('goal_tolerance = "100 ft"', 'goal_tolerance = "-1 ft"', "ownship.goal_tolerance",
          "-1 ft"),

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 from uavoid.errors import ScenarioError
 from uavoid.motion.base import Composite, MotionModel
 
-__all__ = ["MAX_LENGTH", "MAX_SPEED", "MAX_STEPS", "Intruder", "Scenario"]
+__all__ = ["MAX_LENGTH", "MAX_SPEED", "MAX_STEPS", "MIN_TURN_RATE", "Intruder", "Scenario"]
 
 MAX_STEPS = 10_000_000
 """Most steps of one encounter (``max_time / dt``): 11.6 days at 0.1 s."""
@@ -25,6 +25,9 @@ MAX_LENGTH = 1e8
 Earth; far beyond any encounter, and far below where a square overflows)."""
 MAX_SPEED = 1e4
 """m/s: the largest speed of the ownship or an intruder at the start (Mach 30)."""
+MIN_TURN_RATE = 1e-4
+"""rad/s: the smallest turn-rate limit C, a full turn in 17 h (0.0057 deg/s). Slower,
+the law's predictions at the end of a turn reach days ahead and a run takes hours."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -89,7 +92,8 @@ class Scenario:
         ``intruders[0].position``...) and the value, for: an empty name;
         ``display_units`` not one of m, ft, nmi; a ``dt``, ``max_time``,
         ``speed``, ``max_turn_rate``, ``goal_tolerance`` or ``safety_radius``
-        that is not finite and positive; ``dt > max_time``; a position, goal or
+        that is not finite and positive; ``max_turn_rate`` below
+        :data:`MIN_TURN_RATE`; ``dt > max_time``; a position, goal or
         heading that is not finite; a goal within ``goal_tolerance`` of the
         start (the run would end at once); two intruders of the same name; an
         ownship that starts inside an intruder's protected circle (distance
@@ -185,6 +189,12 @@ def _validate(s: Scenario) -> None:
         if not (math.isfinite(number) and number > 0.0):
             raise ScenarioError("must be finite and positive", field=name, value=value)
         put(s, name, number)
+    if s.max_turn_rate < MIN_TURN_RATE:
+        raise ScenarioError(
+            f"must be at least {MIN_TURN_RATE:g} rad/s (a full turn in 17 h)",
+            field="max_turn_rate",
+            value=s.max_turn_rate,
+        )
     for name, top, unit in (
         ("speed", MAX_SPEED, "m/s"),
         ("goal_tolerance", MAX_LENGTH, "m"),
