@@ -271,6 +271,11 @@ def test_alert_levels_is_m_of_n_per_pair(rows, mn, at) -> None:
     got = alert_levels(tv, alerting_times=at, m_of_n=mn, pair=pair)
     assert got.dtype == np.int64 and got.shape == (len(rows),)
     assert got.tolist() == _alert_levels_by_loop(tv, at, *mn, pair)
+    # (a record's level depends on its pair's records only)
+    if rows:
+        mine = np.array(pair) == pair[0]
+        alone = alert_levels(tv[mine], alerting_times=at, m_of_n=mn)
+        np.testing.assert_array_equal(alone, got[mine])
 
 
 @pytest.mark.parametrize(
@@ -286,6 +291,7 @@ def test_alert_levels_is_m_of_n_per_pair(rows, mn, at) -> None:
         ([[[1.0]]], {"alerting_times": [1.0], "m_of_n": (1.5, 2)}, "m_of_n"),
         ([[[1.0]]], {"alerting_times": [1.0], "m_of_n": (1,)}, "m_of_n"),
         ([[[1.0]]], {"alerting_times": [1.0], "pair": [0, 1]}, "pair"),
+        ([np.zeros((2, 0))], {"alerting_times": []}, "times_to_volume"),
     ],
 )
 def test_alert_levels_rejects_bad_input(args, kwargs, field) -> None:

@@ -553,21 +553,25 @@ def alert_levels(
         raise InputError("expected two integers (M, N)", field="m_of_n", value=m_of_n) from None
     if not 1 <= m <= n <= MAX_ALERTING_N:
         raise InputError(f"expected 1 <= M <= N <= {MAX_ALERTING_N}", field="m_of_n", value=m_of_n)
-    k = tv.shape[0]
+    k, levels = tv.shape
+    if levels == 0:
+        raise InputError("expected at least one level", field="times_to_volume")
     group = np.zeros(k, dtype=np.int64) if pair is None else np.asarray(pair)
     if group.shape != (k,):
         raise InputError(f"expected shape ({k},), got {group.shape}", field="pair")
     hit = tv <= at
-    levels = tv.shape[1]
     raw = np.where(hit.any(axis=1), levels - np.argmax(hit[:, ::-1], axis=1), 0)
-    order = np.lexsort((np.arange(k), group))  # by pair, then as given
+    order = np.lexsort((np.arange(k), group))  # by pair, then as given: pairs contiguous
     sorted_raw, sorted_group = raw[order], group[order]
-    window = np.zeros((k, n), dtype=np.int64)
-    for lag in range(min(n, k)):  # window[:, lag]: the raw level lag records before
-        same = sorted_group[lag:] == sorted_group[: k - lag]
-        window[lag:, lag] = np.where(same, sorted_raw[: k - lag], 0)
-    # (a pair's records are contiguous once sorted, so a lag that stays in the
-    # pair sees only that pair's records)
+    position = np.arange(k)
+    new_pair = np.ones(k, dtype=bool)
+    new_pair[1:] = sorted_group[1:] != sorted_group[:-1]
+    first = np.maximum.accumulate(np.where(new_pair, position, 0))  # the pair's first record
+    lo = np.maximum(position - n + 1, first)  # the window: records lo..position
+    level = np.zeros(k, dtype=np.int64)
+    for target in range(1, levels + 1):  # how many of the window reach each level
+        reach = np.concatenate([[0], np.cumsum(sorted_raw >= target)])
+        level = np.where(reach[position + 1] - reach[lo] >= m, target, level)
     out = np.empty(k, dtype=np.int64)
-    out[order] = np.sort(window, axis=1)[:, n - m]  # the M-th largest of the window
+    out[order] = level
     return out
