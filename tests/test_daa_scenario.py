@@ -334,6 +334,26 @@ def test_cli_runs_a_daa_file(capsys: pytest.CaptureFixture[str]) -> None:
     assert alerts.endswith("the file's flight: highest warning (from 142 s), alerted 112-205 s")
 
 
+def test_cli_alert_times_are_in_the_files_clock(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # a file whose clock starts at 1000 s, flown straight on: the flight raises the file's
+    # alerts, at the file's times
+    lines = (SCENARIOS / "H0_0_120.xyz").read_text().splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith(("Ownship", "Intruder")):
+            cells = line.split(", ")
+            cells[9] = f"{float(cells[9]) + 1000.0:g}"
+            lines[i] = ", ".join(cells)
+    path = tmp_path / "late.xyz"
+    path.write_text("\n".join(lines) + "\n")
+    assert main(["run", str(path), "--law", "goal", "--dt", "0.5 s"]) == 0
+    alerts = capsys.readouterr().out.splitlines()[-1]
+    flown, in_file = alerts.split("; the file's flight: ")
+    assert in_file == "highest warning (from 1041 s), alerted 1011-1107 s"
+    assert flown.startswith(f"alerts                {in_file} (DAIDALUS's levels")
+
+
 def test_flown_well_clear_is_judged_on_the_recorded_flight() -> None:
     from uavoid.sim.well_clear import horizontal_wcv_time
 

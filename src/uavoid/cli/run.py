@@ -275,8 +275,10 @@ def _daa_lines(enc: Any, scenario: Any, result: Any) -> list[str]:
         if bad.size
         else "kept"
     )
-    # DAIDALUS's alert levels, the highest over the traffic at each time
+    # DAIDALUS's alert levels, the highest over the traffic at each time (the flight's
+    # times in the file's clock, as the records')
     at, levels = horizontal_alert_levels(result, scenario)
+    at = at + float(enc.time[0])
     to_volume = [time_to_wcv(rel_pos, rel_vel, dthr=dthr, zthr=z) for z in ZTHR_ALERTS]
     pair = enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
     file_levels = alert_levels(np.stack(to_volume, axis=-1), pair=pair)

@@ -162,7 +162,7 @@ def horizontal_alert_levels(
     if not (np.isfinite(period) and period > 0.0):
         raise InputError("must be finite and > 0", field="period", value=period)
     t = np.asarray(result.t, dtype=float)
-    times = np.arange(0.0, t[-1] + 1e-9, period) + t[0]
+    times = np.arange(t[0], t[-1] + 1e-9, period)
     step = np.minimum(np.searchsorted(t, times - 1e-9), t.size - 1)
     times = t[step]
     d = scenario.safety_radius if dthr is None else float(dthr)
