@@ -32,6 +32,7 @@ from uavoid.cli import output_path, write_output
 from uavoid.conflict.do365 import (
     ALERTING_M_OF_N,
     ALERTING_TIMES_PHASE_I,
+    LOOKAHEAD,
     MAX_ALERTING_N,
     TTHR_PHASE_I,
     ZTHR_ALERTS,
@@ -45,7 +46,15 @@ from uavoid.io.daa import read_daa
 from uavoid.scenario import MAX_LENGTH
 from uavoid.units import FPM, FT, KT, NMI, parse_quantity
 
-__all__ = ["COLUMNS", "conflict_rows", "format_number", "register", "run", "write_csv"]
+__all__ = [
+    "COLUMNS",
+    "conflict_rows",
+    "format_number",
+    "record_alerts",
+    "register",
+    "run",
+    "write_csv",
+]
 
 COLUMNS: tuple[tuple[str, str], ...] = (
     ("Time", "[s]"),
@@ -105,15 +114,41 @@ def _metrics(
     _check_alerter(enc, traffic)
     m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dmod, lookahead=lookahead)
     z = vertical_metrics(rel_pos[:, 2], rel_vel[:, 2], lookahead=lookahead)
+    alerts, levels = record_alerts(
+        enc, own, traffic, rel_pos, rel_vel, dthr=dmod, tthr=tthr, lookahead=lookahead,
+        alerting_times=alerting_times, m_of_n=m_of_n,
+    )  # fmt: skip
+    return enc, own, traffic, rel_pos[:, :2], m, z, alerts, levels
+
+
+def record_alerts(
+    enc: Any,
+    own: np.ndarray,
+    traffic: np.ndarray,
+    rel_pos: np.ndarray,
+    rel_vel: np.ndarray,
+    *,
+    dthr: float,
+    tthr: float = TTHR_PHASE_I,
+    lookahead: float = LOOKAHEAD,
+    alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
+    m_of_n: tuple[int, int] = ALERTING_M_OF_N,
+) -> tuple[list[np.ndarray], np.ndarray]:
+    """The times to the three volumes of alert and the alert levels of a file's records.
+
+    ``own``, ``traffic``, ``rel_pos`` and ``rel_vel`` are rows of
+    :meth:`uavoid.io.daa.DaaEncounter.relative` (a subset of them, in order), each
+    pair (ownship, traffic aircraft) filtered on its own records.
+    """
     alerts = [
-        time_to_wcv(rel_pos, rel_vel, dthr=dmod, zthr=zthr, tthr=tthr, lookahead=lookahead)
+        time_to_wcv(rel_pos, rel_vel, dthr=dthr, zthr=zthr, tthr=tthr, lookahead=lookahead)
         for zthr in ZTHR_ALERTS
     ]
     pair = enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
     levels = alert_levels(
         np.stack(alerts, axis=-1), alerting_times=alerting_times, m_of_n=m_of_n, pair=pair
     )
-    return enc, own, traffic, rel_pos[:, :2], m, z, alerts, levels
+    return alerts, levels
 
 
 def _check_alerter(enc: Any, traffic: np.ndarray) -> None:

@@ -249,14 +249,8 @@ def _daa_lines(enc: Any, scenario: Any, result: Any) -> list[str]:
     """
     import numpy as np
 
-    from uavoid.conflict.do365 import (
-        TTHR_PHASE_I,
-        ZTHR_ALERTS,
-        alert_levels,
-        horizontal_metrics,
-        horizontal_wcv,
-        time_to_wcv,
-    )
+    from uavoid.cli.conflicts import record_alerts
+    from uavoid.conflict.do365 import TTHR_PHASE_I, horizontal_metrics, horizontal_wcv
     from uavoid.sim.well_clear import horizontal_alert_levels, horizontal_wcv_time
 
     seconds, _ = horizontal_wcv_time(result, scenario)
@@ -279,9 +273,7 @@ def _daa_lines(enc: Any, scenario: Any, result: Any) -> list[str]:
     # times in the file's clock, as the records')
     at, levels = horizontal_alert_levels(result, scenario)
     at = at + float(enc.time[0])
-    to_volume = [time_to_wcv(rel_pos, rel_vel, dthr=dthr, zthr=z) for z in ZTHR_ALERTS]
-    pair = enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
-    file_levels = alert_levels(np.stack(to_volume, axis=-1), pair=pair)
+    _, file_levels = record_alerts(enc, own, traffic, rel_pos, rel_vel, dthr=dthr)
     record_times, slot = np.unique(times, return_inverse=True)
     highest = np.zeros(record_times.size, dtype=np.int64)
     np.maximum.at(highest, slot, file_levels)
