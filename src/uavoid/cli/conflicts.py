@@ -381,8 +381,8 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--plot",
         metavar="FILE",
-        help="also draw each traffic aircraft's relative track and quantities over time, "
-        "with the horizontal well-clear violations shaded (PNG, SVG, PDF by suffix)",
+        help="also draw each traffic aircraft's relative track, quantities and alert level "
+        "over time, with the horizontal well-clear violations shaded (PNG, SVG, PDF by suffix)",
     )
     parser.add_argument(
         "--tthr",
