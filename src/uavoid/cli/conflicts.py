@@ -24,7 +24,7 @@ import math
 import sys
 from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -36,10 +36,9 @@ from uavoid.conflict.do365 import (
     MAX_ALERTING_N,
     TTHR_PHASE_I,
     ZTHR_ALERTS,
-    alert_levels,
     horizontal_metrics,
-    time_to_wcv,
     vertical_metrics,
+    volume_alerts,
 )
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
@@ -99,6 +98,19 @@ def format_number(value: float) -> str:
     return "0.0" if text == "-0.0" else text
 
 
+class _Quantities(NamedTuple):
+    """A file read, its ownship and traffic rows and their DO-365 quantities."""
+
+    enc: Any  # the DaaEncounter
+    own: np.ndarray
+    traffic: np.ndarray
+    rel_pos: np.ndarray  # (k, 2), m
+    horizontal: Any  # HorizontalMetrics
+    vertical: Any  # VerticalMetrics
+    to_volume: np.ndarray  # (k, 3), s
+    levels: np.ndarray  # (k,)
+
+
 def _metrics(
     path: str | Path,
     *,
@@ -107,7 +119,7 @@ def _metrics(
     tthr: float = TTHR_PHASE_I,
     alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
     m_of_n: tuple[int, int] = ALERTING_M_OF_N,
-) -> tuple[Any, ...]:
+) -> _Quantities:
     """The file read, its ownship and traffic rows, their relative positions and metrics."""
     enc = read_daa(path)
     own, traffic, rel_pos, rel_vel = enc.relative()
@@ -118,7 +130,7 @@ def _metrics(
         enc, own, traffic, rel_pos, rel_vel, dthr=dmod, tthr=tthr, lookahead=lookahead,
         alerting_times=alerting_times, m_of_n=m_of_n,
     )  # fmt: skip
-    return enc, own, traffic, rel_pos[:, :2], m, z, alerts, levels
+    return _Quantities(enc, own, traffic, rel_pos[:, :2], m, z, alerts, levels)
 
 
 def record_alerts(
@@ -133,22 +145,18 @@ def record_alerts(
     lookahead: float = LOOKAHEAD,
     alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
     m_of_n: tuple[int, int] = ALERTING_M_OF_N,
-) -> tuple[list[np.ndarray], np.ndarray]:
-    """The times to the three volumes of alert and the alert levels of a file's records.
+) -> tuple[np.ndarray, np.ndarray]:
+    """The times to the three volumes of alert (k, 3) and the alert levels of a file's records.
 
     ``own``, ``traffic``, ``rel_pos`` and ``rel_vel`` are rows of
     :meth:`uavoid.io.daa.DaaEncounter.relative` (a subset of them, in order), each
     pair (ownship, traffic aircraft) filtered on its own records.
     """
-    alerts = [
-        time_to_wcv(rel_pos, rel_vel, dthr=dthr, zthr=zthr, tthr=tthr, lookahead=lookahead)
-        for zthr in ZTHR_ALERTS
-    ]
     pair = enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
-    levels = alert_levels(
-        np.stack(alerts, axis=-1), alerting_times=alerting_times, m_of_n=m_of_n, pair=pair
-    )
-    return alerts, levels
+    return volume_alerts(
+        rel_pos, rel_vel, dthr=dthr, tthr=tthr, lookahead=lookahead,
+        alerting_times=alerting_times, m_of_n=m_of_n, pair=pair,
+    )  # fmt: skip
 
 
 def _check_alerter(enc: Any, traffic: np.ndarray) -> None:
@@ -206,14 +214,14 @@ def conflict_rows(
     return _rows(metrics)
 
 
-def _rows(metrics: tuple[Any, ...]) -> list[list[str]]:
+def _rows(q: _Quantities) -> list[list[str]]:
     """:func:`conflict_rows` of the file's metrics (:func:`_metrics`)."""
-    enc, own, traffic, _, m, z, alerts, levels = metrics
+    enc, own, traffic, m, z = q.enc, q.own, q.traffic, q.horizontal, q.vertical
     taumod = np.where(m.taumod >= 0.0, m.taumod, np.nan)  # DAIDALUS prints none < 0
     tcoa = np.where(z.tcoa >= 0.0, z.tcoa, np.nan)  # (nor these)
     numbers = np.stack(
         [
-            *alerts,
+            *q.to_volume.T,
             m.separation / NMI,
             z.separation / FT,
             m.relative_speed / KT,  # what DAIDALUS calls the horizontal closure rate
@@ -234,7 +242,7 @@ def _rows(metrics: tuple[Any, ...]) -> list[list[str]]:
     return [
         [format_number(t), o, x, "1", str(level), *(format_number(v) for v in row)]
         for t, o, x, level, row in zip(
-            times, own_names, traffic_names, levels.tolist(), numbers, strict=True
+            times, own_names, traffic_names, q.levels.tolist(), numbers, strict=True
         )
     ]
 
@@ -335,13 +343,13 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _plot(metrics: tuple[Any, ...], path: str, dthr: float, tthr: float, out: str) -> None:
+def _plot(q: _Quantities, path: str, dthr: float, tthr: float, out: str) -> None:
     from uavoid.plot import plot_conflicts, save_figure
 
-    enc, _, traffic, rel_pos, m, _, _, levels = metrics
+    enc, traffic = q.enc, q.traffic
     fig = plot_conflicts(
-        enc.time[enc.step[traffic]], enc.aircraft[traffic], rel_pos, m, names=enc.names,
-        dthr=dthr, tthr=tthr, alert_levels=levels,
+        enc.time[enc.step[traffic]], enc.aircraft[traffic], q.rel_pos, q.horizontal,
+        names=enc.names, dthr=dthr, tthr=tthr, alert_levels=q.levels,
         title=f"{Path(path).name}: DO-365 horizontal quantities and DAIDALUS alert levels",
     )  # fmt: skip
     save_figure(fig, out)

@@ -66,6 +66,7 @@ __all__ = [
     "taumod",
     "time_to_wcv",
     "vertical_metrics",
+    "volume_alerts",
 ]
 
 DMOD_PHASE_I = 0.66 * NMI
@@ -575,3 +576,52 @@ def alert_levels(
     out = np.empty(k, dtype=np.int64)
     out[order] = level
     return out
+
+
+def volume_alerts(
+    rel_pos: ArrayLike,
+    rel_vel: ArrayLike,
+    *,
+    dthr: float = DMOD_PHASE_I,
+    tthr: float = TTHR_PHASE_I,
+    lookahead: float = LOOKAHEAD,
+    alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
+    m_of_n: tuple[int, int] = ALERTING_M_OF_N,
+    pair: ArrayLike | None = None,
+) -> tuple[NDArray, NDArray[np.int64]]:
+    """The times to the three Phase I volumes of alert and the alert levels of records.
+
+    :func:`time_to_wcv` for each volume (``ZTHR_ALERTS``), then :func:`alert_levels`.
+
+    Parameters
+    ----------
+    rel_pos, rel_vel : array_like, shape (k, 3)
+        Intruder minus ownship position (m) and velocity (m/s) of each record.
+    dthr, tthr, lookahead : float
+        As :func:`time_to_wcv`.
+    alerting_times, m_of_n, pair
+        As :func:`alert_levels`.
+
+    Returns
+    -------
+    times : ndarray, shape (k, 3)
+        s to the volumes of levels 1, 2, 3.
+    levels : ndarray of int64, shape (k,)
+
+    Examples
+    --------
+    Head-on at 200 m/s closing from 8 km: TAUMOD reaches 35 s at 7.2 km, 3.96 s
+    away, within every alerting time; the warning comes on the second record.
+
+    >>> times, levels = volume_alerts([[8000.0, 0.0, 0.0]] * 3, [[-200.0, 0.0, 0.0]] * 3)
+    >>> np.round(times[0], 2).tolist(), levels.tolist()
+    ([3.96, 3.96, 3.96], [0, 3, 3])
+    """
+    times = np.stack(
+        [
+            time_to_wcv(rel_pos, rel_vel, dthr=dthr, zthr=z, tthr=tthr, lookahead=lookahead)
+            for z in ZTHR_ALERTS
+        ],
+        axis=-1,
+    )
+    return times, alert_levels(times, alerting_times=alerting_times, m_of_n=m_of_n, pair=pair)

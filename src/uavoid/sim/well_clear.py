@@ -21,11 +21,9 @@ from uavoid.conflict.do365 import (
     ALERTING_TIMES_PHASE_I,
     LOOKAHEAD,
     TTHR_PHASE_I,
-    ZTHR_ALERTS,
-    alert_levels,
     horizontal_metrics,
     horizontal_wcv,
-    time_to_wcv,
+    volume_alerts,
 )
 from uavoid.errors import InputError
 from uavoid.scenario import Scenario
@@ -76,16 +74,10 @@ def horizontal_wcv_time(
     >>> seconds
     0.0
     """
-    if not result.recorded:
-        raise InputError("needs a recorded flight (simulate(..., record=True))", field="result")
-    t = np.asarray(result.t, dtype=float)
+    t = _recorded_times(result)
     d = scenario.safety_radius if dthr is None else float(dthr)
-    own = np.stack([result.x, result.y], axis=-1)
-    vel = scenario.speed * np.stack([np.cos(result.psi), np.sin(result.psi)], axis=-1)
     wcv = np.zeros(t.size, dtype=bool)
-    for intruder in scenario.intruders:
-        rel_pos = intruder.motion.position(t) - own
-        rel_vel = intruder.motion.velocity(t) - vel
+    for rel_pos, rel_vel in _relative(result, scenario, np.arange(t.size)):
         m = horizontal_metrics(rel_pos, rel_vel, dmod=d)
         wcv |= horizontal_wcv(m, dthr=d, tthr=tthr)
     step = np.diff(t, append=t[-1])
@@ -157,29 +149,40 @@ def horizontal_alert_levels(
     near-optimal 2 1 4
     paper 3 1 80
     """
-    if not result.recorded:
-        raise InputError("needs a recorded flight (simulate(..., record=True))", field="result")
+    t = _recorded_times(result)
     if not (np.isfinite(period) and period > 0.0):
         raise InputError("must be finite and > 0", field="period", value=period)
-    t = np.asarray(result.t, dtype=float)
     times = np.arange(t[0], t[-1] + 1e-9, period)
     step = np.minimum(np.searchsorted(t, times - 1e-9), t.size - 1)
-    times = t[step]
     d = scenario.safety_radius if dthr is None else float(dthr)
+    flat = np.zeros((step.size, 1))  # (co-altitude)
+    columns = [
+        volume_alerts(
+            np.hstack([rel_pos, flat]), np.hstack([rel_vel, flat]), dthr=d, tthr=tthr,
+            lookahead=lookahead, alerting_times=alerting_times, m_of_n=m_of_n,
+        )[1]
+        for rel_pos, rel_vel in _relative(result, scenario, step)
+    ]  # fmt: skip
+    levels = np.stack(columns, axis=-1) if columns else np.zeros((step.size, 0), dtype=np.int64)
+    return t[step], levels
+
+
+def _recorded_times(result: SimulationResult) -> NDArray[np.float64]:
+    """The times of a recorded flight; an error naming ``result`` for one not recorded."""
+    if not result.recorded:
+        raise InputError("needs a recorded flight (simulate(..., record=True))", field="result")
+    return np.asarray(result.t, dtype=float)
+
+
+def _relative(
+    result: SimulationResult, scenario: Scenario, step: NDArray[np.intp]
+) -> list[tuple[NDArray, NDArray]]:
+    """Each intruder's position and velocity relative to the ownship at the steps ``step``."""
+    t = np.asarray(result.t, dtype=float)[step]
     psi = np.asarray(result.psi, dtype=float)[step]
     own = np.stack([np.asarray(result.x)[step], np.asarray(result.y)[step]], axis=-1)
     vel = scenario.speed * np.stack([np.cos(psi), np.sin(psi)], axis=-1)
-    level = np.zeros(times.shape, dtype=float)[:, None]  # (co-altitude)
-    columns = []
-    for intruder in scenario.intruders:
-        rel_pos = np.hstack([intruder.motion.position(times) - own, level])
-        rel_vel = np.hstack([intruder.motion.velocity(times) - vel, level])
-        to_volume = [
-            time_to_wcv(rel_pos, rel_vel, dthr=d, zthr=z, tthr=tthr, lookahead=lookahead)
-            for z in ZTHR_ALERTS
-        ]
-        columns.append(
-            alert_levels(np.stack(to_volume, axis=-1), alerting_times=alerting_times, m_of_n=m_of_n)
-        )
-    levels = np.stack(columns, axis=-1) if columns else np.zeros((times.size, 0), dtype=np.int64)
-    return times, levels
+    return [
+        (intruder.motion.position(t) - own, intruder.motion.velocity(t) - vel)
+        for intruder in scenario.intruders
+    ]
