@@ -35,7 +35,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 from uavoid import __version__  # noqa: E402
-from uavoid.io.daa import DAA_SUFFIXES  # noqa: E402
+from uavoid.io.daa import is_daa_file  # noqa: E402
 from uavoid.io.daa_scenario import load_daa  # noqa: E402
 from uavoid.sim import simulate  # noqa: E402
 from uavoid.sim.well_clear import horizontal_alert_levels, horizontal_wcv_time  # noqa: E402
@@ -48,7 +48,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--law", default="near-optimal", help="guidance law (near-optimal)")
     parser.add_argument("--dir", type=Path, default=DEFAULT_DIR, help="the files' directory")
     args = parser.parse_args(argv)
-    files = sorted(p for p in args.dir.glob("*") if p.suffix.lower() in DAA_SUFFIXES)
+    files = sorted(p for p in args.dir.glob("*") if is_daa_file(p))
     if not files:
         parser.error(f"no .daa or .xyz file in {args.dir}")
     print(f"uavoid {__version__}: {args.law} on the DAIDALUS files of {args.dir}")

@@ -146,12 +146,12 @@ def _scenario(args: argparse.Namespace) -> tuple[Any, Any]:
     A DAIDALUS file is read once, with the DAA options; any other with none.
     """
     from uavoid.errors import ScenarioError
-    from uavoid.io.daa import read_daa
+    from uavoid.io.daa import is_daa_file, read_daa
     from uavoid.io.daa_scenario import daa_scenario
     from uavoid.io.scenario_file import load_scenario
 
     given = {o[1]: getattr(args, o[0]) for o in _DAA_OPTIONS if getattr(args, o[0]) is not None}
-    if not _is_daa(args.scenario):
+    if not is_daa_file(args.scenario):
         if given:
             option, value = next(iter(given.items()))
             raise InputError("only for a DAIDALUS .daa/.xyz file", field=option, value=value)
@@ -233,12 +233,6 @@ def run(args: argparse.Namespace) -> int:
         if path is not None:
             sys.stderr.write(f"wrote {path} ({key})\n")
     return 0
-
-
-def _is_daa(path: str) -> bool:
-    from uavoid.io.daa import DAA_SUFFIXES
-
-    return Path(path).suffix.lower() in DAA_SUFFIXES
 
 
 def _daa_lines(enc: Any, scenario: Any, result: Any) -> list[str]:

@@ -146,7 +146,7 @@ def _daa_toml(scenario: Scenario) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """List the built-ins, or summarise / show one scenario."""
-    from uavoid.io.daa import DAA_SUFFIXES
+    from uavoid.io.daa import is_daa_file
     from uavoid.io.scenario_file import builtin_ids, load_scenario, scenario_to_toml
 
     if args.scenario is None:
@@ -159,7 +159,7 @@ def run(args: argparse.Namespace) -> int:
     if args.show:
         if scenario.source is None:  # (a random-suite encounter: written from its values)
             sys.stdout.write(scenario_to_toml(scenario))
-        elif Path(scenario.source).suffix.lower() in DAA_SUFFIXES:
+        elif is_daa_file(scenario.source):
             sys.stdout.write(_daa_toml(scenario))
         else:
             sys.stdout.write(Path(scenario.source).read_text(encoding="utf-8"))

@@ -64,6 +64,7 @@ __all__ = [
     "VELOCITY_STEP",
     "DaaEncounter",
     "advance_projected",
+    "is_daa_file",
     "parse_daa",
     "project_orthographic",
     "read_daa",
@@ -75,6 +76,18 @@ VELOCITY_STEP = 10.0
 """Time step of DAIDALUS's projected-velocity difference, s."""
 DAA_SUFFIXES = (".daa", ".xyz")
 """File suffixes read as DAIDALUS encounter files where a scenario is asked for."""
+
+
+def is_daa_file(path: str | Path) -> bool:
+    """Whether ``path`` names a DAIDALUS encounter file (by its suffix, :data:`DAA_SUFFIXES`).
+
+    Examples
+    --------
+    >>> is_daa_file("H1.DAA"), is_daa_file("H0_0_120.xyz"), is_daa_file("case.toml")
+    (True, True, False)
+    """
+    return Path(path).suffix.lower() in DAA_SUFFIXES
+
 
 # canonical column -> accepted header spellings (lower case)
 _ALIASES: dict[str, tuple[str, ...]] = {

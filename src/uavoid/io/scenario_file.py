@@ -74,7 +74,7 @@ import numpy as np
 
 from uavoid.angles import course_to_heading, heading_to_course
 from uavoid.errors import InputError, ScenarioError
-from uavoid.io.daa import DAA_SUFFIXES
+from uavoid.io.daa import is_daa_file
 from uavoid.motion.base import MOTION_MODELS, Static, Straight, Turn, motion_from_config
 from uavoid.motion.config import read_config
 from uavoid.motion.cosine import CosineTurn
@@ -234,7 +234,7 @@ def load_scenario(path_or_id: str | os.PathLike[str]) -> Scenario:
         path = Path(path_or_id)
     else:
         path = Path(path_or_id)
-    if path.suffix.lower() in DAA_SUFFIXES:
+    if is_daa_file(path):
         from uavoid.io.daa_scenario import load_daa  # (it builds on this module's package)
 
         return load_daa(path)
