@@ -13,7 +13,7 @@ file states (``stated_noise=False``), and interpolated. For each it prints wheth
 the ownship arrives, its arrival time, the least separation in Rp, the sign
 changes of u, the time in DO-365 horizontal well-clear violation (DTHR = Rp,
 TTHR 35 s; :func:`uavoid.sim.well_clear.horizontal_wcv_time`), the highest
-DAIDALUS alert level the flight raises (horizontal, every 1 s, 2 of 4;
+DAIDALUS alert level the flight raises (DO_365B's alerting logic, horizontal, every 1 s;
 :func:`uavoid.sim.well_clear.horizontal_alert_levels`), the traffic's
 models and the largest lateral acceleration of
 their replayed tracks (noise, for every one of these files: their traffic flies

@@ -94,6 +94,12 @@ def test_alerting_options(capsys) -> None:
     raw = levels("--m-of-n", "1,1")
     assert {level: times[raw.index(level)] for level in (2, 3)} == {2: 111.0, 3: 141.0}
     assert times[len(raw) - raw[::-1].index(3)] == 204.0  # dropped at once, not at 206 s
+    # DAIDALUS's CD3D-style logic, no filter at all: the same raw levels
+    assert levels("--m-of-n", "0,0", "--hysteresis-time", "0", "--persistence-time", "0") == raw
+    # a long persistence holds the warning, raised at 142 s, to the end (229 s)
+    held = levels("--persistence-time", "100s")
+    assert held[: default.index(3)] == default[: default.index(3)]
+    assert set(held[default.index(3) :]) == {3}
     later = levels("--alerting-times", "55s,30s,10s")  # level 1 alone from 112 s
     assert later[default.index(2)] == 1 and times[later.index(2)] > 112.0
 
@@ -132,8 +138,10 @@ def test_xyz_file(capsys) -> None:
         (["conflicts", str(H1), "--alerting-times", "55,55,-1"], "'-1': must be >= 0"),
         (["conflicts", str(H1), "--m-of-n", "2"], "--m-of-n = '2': expected two integers"),
         (["conflicts", str(H1), "--m-of-n", "2.5,4"], "expected two integers"),
-        (["conflicts", str(H1), "--m-of-n", "5,4"], "expected 1 <= M <= N"),
-        (["conflicts", str(H1), "--m-of-n", "0,4"], "expected 1 <= M <= N"),
+        (["conflicts", str(H1), "--m-of-n", "5,4"], "expected 0 <= M <= N"),
+        (["conflicts", str(H1), "--m-of-n", "2,1001"], "expected 0 <= M <= N <= 1000"),
+        (["conflicts", str(H1), "--hysteresis-time", "5ft"], "--hysteresis-time"),
+        (["conflicts", str(H1), "--persistence-time=-4s"], "--persistence-time"),
     ],
 )
 def test_errors_are_one_line_and_exit_2(argv: list[str], needle: str, capsys) -> None:

@@ -330,7 +330,7 @@ def test_cli_runs_a_daa_file(capsys: pytest.CaptureFixture[str]) -> None:
     assert line.startswith("well clear            kept (DO-365 horizontal")
     assert line.endswith("the file's flight: lost at 39 of 230 records, 165-203 s")
     # and DAIDALUS's alert levels: the law turns before any is raised; the file's, its gold
-    assert alerts.startswith("alerts                none (DAIDALUS's levels, horizontal")
+    assert alerts.startswith("alerts                none (DAIDALUS's DO_365B alerting, horizontal")
     assert alerts.endswith("the file's flight: highest warning (from 142 s), alerted 112-205 s")
 
 
@@ -351,7 +351,7 @@ def test_cli_alert_times_are_in_the_files_clock(
     alerts = capsys.readouterr().out.splitlines()[-1]
     flown, in_file = alerts.split("; the file's flight: ")
     assert in_file == "highest warning (from 1041 s), alerted 1011-1107 s"
-    assert flown.startswith(f"alerts                {in_file} (DAIDALUS's levels")
+    assert flown.startswith(f"alerts                {in_file} (DAIDALUS's DO_365B alerting")
 
 
 def test_flown_well_clear_is_judged_on_the_recorded_flight() -> None:

@@ -15,9 +15,12 @@ from uavoid.conflict.do365 import (
     ALERTING_M_OF_N,
     ALERTING_TIMES_PHASE_I,
     DMOD_PHASE_I,
+    HYSTERESIS_TIME,
     LOOKAHEAD,
+    PERSISTENCE_TIME,
     TTHR_PHASE_I,
     ZTHR_ALERTS,
+    AlertingLogic,
     alert_levels,
     horizontal_closure_rate,
     horizontal_metrics,
@@ -220,6 +223,8 @@ def test_alerting_defaults_match_do365b_configurations() -> None:
         conf = (DAIDALUS / "Configurations" / f"{name}.conf").read_text()
         assert f"alerting_m = {ALERTING_M_OF_N[0]}\n" in conf
         assert f"alerting_n = {ALERTING_M_OF_N[1]}\n" in conf
+        assert f"hysteresis_time = {HYSTERESIS_TIME} [s]\n" in conf
+        assert f"persistence_time = {PERSISTENCE_TIME} [s]\n" in conf
         alerter = "DWC_Phase_I" if name.endswith("no_SUM") else "DWC_Phase_I_SUM"
         for level, t in enumerate(times, start=1):
             assert f"{alerter}_alert_{level}_alerting_time = {float(t)} [s]\n" in conf
@@ -228,73 +233,174 @@ def test_alerting_defaults_match_do365b_configurations() -> None:
 def test_alert_levels_reproduce_daidalus_gold() -> None:
     """H1.daa from the times computed here; H1_SUM.daa from those DAIDALUS printed."""
     enc = read_daa(DAIDALUS / "Scenarios" / "H1.daa")
-    _, _, rel_pos, rel_vel = enc.relative()
+    _, traffic, rel_pos, rel_vel = enc.relative()
     times = np.stack([time_to_wcv(rel_pos, rel_vel, zthr=z) for z in ZTHR_ALERTS], axis=-1)
+    record_times = enc.time[enc.step[traffic]]
     rows = _gold("DaidalusqAlerting-no_sum.csv")
-    np.testing.assert_array_equal(alert_levels(times), [int(r[4]) for r in rows])
+    want = [int(r[4]) for r in rows]
+    np.testing.assert_array_equal(alert_levels(times, record_times), want)
+    # (persistence and hysteresis cannot show here: without them, the same levels)
+    plain_logic = AlertingLogic(hysteresis_time=math.inf, persistence_time=0.0)
+    plain = alert_levels(times, record_times, ALERTING_TIMES_PHASE_I, plain_logic)
+    np.testing.assert_array_equal(plain, want)
     # the SUM configuration's alerting times (50, 50, 25 s) on its own times to the volumes
     rows = _gold("DaidalusAlerting-sum.csv")
     printed = np.array([[float(r[k].replace("infty", "inf")) for k in (5, 6, 7)] for r in rows])
+    record_times = [float(r[0]) for r in rows]
     want = np.array([int(r[4]) for r in rows])
-    np.testing.assert_array_equal(alert_levels(printed, alerting_times=(50, 50, 25)), want)
+    got = alert_levels(printed, record_times, (50, 50, 25))
+    np.testing.assert_array_equal(got, want)
     assert np.flatnonzero(want)[0] == np.flatnonzero(printed[:, 1] <= 50.0)[0] + 1  # 2 of 4
     # (with the other configuration's times the level would come at 111 s, not 116 s)
-    assert not np.array_equal(alert_levels(printed), want)
+    assert not np.array_equal(alert_levels(printed, record_times), want)
 
 
-def _alert_levels_by_loop(tv: np.ndarray, at: list[float], m: int, n: int, pair: list[int]):
-    history: dict[int, list[int]] = {}
-    out = []
-    for row, p in zip(tv, pair, strict=True):
-        raw = max([i + 1 for i in range(len(at)) if row[i] <= at[i]], default=0)
-        last = ([0] * n + history.setdefault(p, []) + [raw])[-n:]
-        history[p].append(raw)
-        out.append(max(level for level in range(len(at) + 1) if sum(x >= level for x in last) >= m))
-    return out
+class _DaidalusAlerting:
+    """DAIDALUS v2's alerting of one pair, record by record: its rules as it states them.
+
+    ``DaidalusCore`` answers a record at the last time with the last alert;
+    ``AlertingHysteresis`` resets at a record earlier than or more than the
+    hysteresis time after the last, applies ``MofN``, then holds an alert for
+    the persistence time after it was raised; ``MofN`` resets its queue of N to M
+    copies of the level, then N - M invalid entries (-1).
+    """
+
+    def __init__(self, m: int, n: int, hysteresis: float, persistence: float) -> None:
+        self.m, self.n, self.hysteresis, self.persistence = m, n, hysteresis, persistence
+        self.queue: list[int] = []
+        self.last_time, self.last, self.raised = math.nan, -1, math.nan
+
+    def _m_of_n(self, level: int) -> int:
+        if not (self.queue and 0 < self.m <= self.n):
+            return level
+        self.queue = [*self.queue[1:], level]
+        reached = [lv for lv in range(4) if sum(v >= lv for v in self.queue) >= self.m]
+        return max(reached, default=-1)
+
+    def update(self, level: int, time: float) -> int:
+        if time == self.last_time:
+            return self.last
+        gap = time - self.last_time
+        if math.isnan(self.last_time) or time < self.last_time or gap > self.hysteresis:
+            self.queue = [level if i < self.m else -1 for i in range(self.n)]
+            self.last_time, self.last, self.raised = math.nan, -1, math.nan
+        filtered = self._m_of_n(level)
+        held = (
+            not math.isnan(self.raised)
+            and self.last > 0
+            and filtered < self.last
+            and time >= self.raised
+            and time - self.raised < self.persistence
+        )
+        if not held:
+            if filtered > 0 and filtered > self.last:
+                self.raised = time
+            self.last = max(0, filtered)
+        self.last_time = time
+        return self.last
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=300, deadline=None)
 @given(
     rows=st.lists(
         st.tuples(
             st.integers(0, 2),
+            st.sampled_from([0.0, 0.5, 1.0, 1.0, 1.0, 2.0, 4.0, 6.0, -3.0]),
             st.lists(st.sampled_from([0.0, 10.0, 30.0, 60.0, math.inf]), min_size=3, max_size=3),
         ),
         max_size=40,
     ),
-    mn=st.tuples(st.integers(1, 6), st.integers(0, 5)).map(lambda t: (t[0], t[0] + t[1])),
+    mn=st.tuples(st.integers(0, 6), st.integers(0, 5)).map(lambda t: (t[0], t[0] + t[1])),
     at=st.lists(st.sampled_from([0.0, 10.0, 25.0, 55.0]), min_size=3, max_size=3),
+    hysteresis=st.sampled_from([0.0, 1.0, 2.5, 5.0, math.inf]),
+    persistence=st.sampled_from([0.0, 1.0, 3.0, 4.0, math.inf]),
 )
-def test_alert_levels_is_m_of_n_per_pair(rows, mn, at) -> None:
-    pair = [p for p, _ in rows]
-    tv = np.array([t for _, t in rows], dtype=float).reshape(len(rows), 3)
-    got = alert_levels(tv, alerting_times=at, m_of_n=mn, pair=pair)
+def test_alert_levels_are_daidalus_alerting_per_pair(rows, mn, at, hysteresis, persistence):
+    """Against the record-by-record model, with gaps, repeated and earlier times."""
+    pair = [p for p, _, _ in rows]
+    clock: dict[int, float] = {}
+    times = [clock.__setitem__(p, clock.get(p, 0.0) + dt) or clock[p] for p, dt, _ in rows]
+    tv = np.array([t for _, _, t in rows], dtype=float).reshape(len(rows), 3)
+    logic = AlertingLogic(mn, hysteresis, persistence)
+    got = alert_levels(tv, times, at, logic, pair=pair)
     assert got.dtype == np.int64 and got.shape == (len(rows),)
-    assert got.tolist() == _alert_levels_by_loop(tv, at, *mn, pair)
+    models: dict[int, _DaidalusAlerting] = {}
+    want = []
+    for p, time, row in zip(pair, times, tv, strict=True):
+        raw = max([i + 1 for i in range(3) if row[i] <= at[i]], default=0)
+        model = models.setdefault(p, _DaidalusAlerting(*mn, hysteresis, persistence))
+        want.append(model.update(raw, time))
+    assert got.tolist() == want
     # (a record's level depends on its pair's records only)
     if rows:
         mine = np.array(pair) == pair[0]
-        alone = alert_levels(tv[mine], alerting_times=at, m_of_n=mn)
+        alone = alert_levels(tv[mine], np.array(times)[mine], at, logic)
         np.testing.assert_array_equal(alone, got[mine])
 
 
+def test_alert_levels_start_afresh_after_a_gap() -> None:
+    """Records 1e9 s apart: each is its own raw level, not 2 of 4 across the gaps."""
+    tv = [[10.0]] * 3 + [[np.inf]] * 3
+    gaps = alert_levels(tv, [0.0, 1e9, 2e9, 3e9, 4e9, 5e9], [55.0])
+    assert gaps.tolist() == [1, 1, 1, 0, 0, 0]
+    # 1 s apart: at once (a pair's first record counts M times), then held by 2 of 4
+    # and for 4 s after it was raised
+    steady = alert_levels(tv, [0.0, 1.0, 2.0, 3.0, 4.0, 5.0], [55.0])
+    assert steady.tolist() == [1, 1, 1, 1, 1, 0]
+    # M = 0 (DAIDALUS's alerting_m = 0) turns the M of N off
+    off = alert_levels(tv, [0, 1, 2, 3, 4, 5], [55.0], AlertingLogic(m_of_n=(0, 0)))
+    assert off.tolist() == [1, 1, 1, 1, 0, 0]  # (persistence: raised at 0 s, held to 4 s)
+
+
+def test_alert_levels_take_alerting_times_record_by_record() -> None:
+    """Traffic of two alerters in one call: each pair with its own alerting times."""
+    rng = np.random.default_rng(5)
+    tv = rng.choice([0.0, 20.0, 40.0, 60.0, np.inf], size=(60, 3))
+    pair = np.repeat([0, 1], 30)
+    times = np.tile(np.arange(30.0), 2)
+    own = np.where(pair[:, None] == 0, [55.0, 55.0, 25.0], [45.0, 45.0, 45.0])
+    got = alert_levels(tv, times, own, pair=pair)
+    for p, at in ((0, [55.0, 55.0, 25.0]), (1, [45.0, 45.0, 45.0])):
+        mine = pair == p
+        np.testing.assert_array_equal(got[mine], alert_levels(tv[mine], times[mine], at))
+
+
 @pytest.mark.parametrize(
-    ("args", "kwargs", "field"),
+    ("tv", "times", "kwargs", "field"),
     [
-        ([[1.0, 2.0]], {"alerting_times": [1.0]}, "times_to_volume"),
-        ([[[np.nan]]], {}, "times_to_volume"),
-        ([[[-1.0, 0.0, 0.0]]], {}, "times_to_volume"),
-        ([[[1.0, 2.0]]], {}, "alerting_times"),
-        ([[[1.0]]], {"alerting_times": [np.inf]}, "alerting_times"),
-        ([[[1.0]]], {"alerting_times": [1.0], "m_of_n": (3, 2)}, "m_of_n"),
-        ([[[1.0]]], {"alerting_times": [1.0], "m_of_n": (0, 2)}, "m_of_n"),
-        ([[[1.0]]], {"alerting_times": [1.0], "m_of_n": (1.5, 2)}, "m_of_n"),
-        ([[[1.0]]], {"alerting_times": [1.0], "m_of_n": (1,)}, "m_of_n"),
-        ([[[1.0]]], {"alerting_times": [1.0], "pair": [0, 1]}, "pair"),
-        ([np.zeros((2, 0))], {"alerting_times": []}, "times_to_volume"),
+        ([1.0, 2.0], [0.0, 1.0], {}, "times_to_volume"),
+        ([[[np.nan]]], [0.0], {}, "times_to_volume"),
+        ([[-1.0]], [0.0], {}, "times_to_volume"),
+        (np.zeros((2, 0)), [0.0, 1.0], {}, "times_to_volume"),
+        ([[1.0, 2.0]], [0.0], {}, "alerting_times"),  # (two levels, one alerting time)
+        ([[1.0]], [0.0], {"alerting_times": [np.inf]}, "alerting_times"),
+        ([[1.0]] * 2, [0.0, 1.0], {"alerting_times": [[1.0]] * 3}, "alerting_times"),
+        ([[1.0]], [0.0, 1.0], {}, "times"),
+        ([[1.0]], [np.nan], {}, "times"),
+        ([[1.0]], [0.0], {"pair": [0, 1]}, "pair"),
+        ([[1.0]], [0.0], {"logic": (55.0,)}, "logic"),
     ],
 )
-def test_alert_levels_rejects_bad_input(args, kwargs, field) -> None:
+def test_alert_levels_rejects_bad_input(tv, times, kwargs, field) -> None:
+    kwargs = {"alerting_times": [1.0]} | kwargs
     with pytest.raises(InputError) as err:
-        alert_levels(*args, **kwargs)
+        alert_levels(tv, times, **kwargs)
+    assert err.value.field == field
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"m_of_n": (3, 2)}, "m_of_n"),
+        ({"m_of_n": (-1, 2)}, "m_of_n"),
+        ({"m_of_n": (1.5, 2)}, "m_of_n"),
+        ({"m_of_n": (1,)}, "m_of_n"),
+        ({"m_of_n": (1, 1001)}, "m_of_n"),
+        ({"hysteresis_time": -1.0}, "hysteresis_time"),
+        ({"persistence_time": np.nan}, "persistence_time"),
+    ],
+)
+def test_alerting_logic_rejects_bad_parameters(kwargs, field) -> None:
+    with pytest.raises(InputError) as err:
+        AlertingLogic(**kwargs)
     assert err.value.field == field

@@ -30,12 +30,13 @@ import numpy as np
 
 from uavoid.cli import output_path, write_output
 from uavoid.conflict.do365 import (
-    ALERTING_M_OF_N,
     ALERTING_TIMES_PHASE_I,
+    DO_365_LOGIC,
     LOOKAHEAD,
     MAX_ALERTING_N,
     TTHR_PHASE_I,
     ZTHR_ALERTS,
+    AlertingLogic,
     horizontal_metrics,
     vertical_metrics,
     volume_alerts,
@@ -118,7 +119,7 @@ def _metrics(
     lookahead: float,
     tthr: float = TTHR_PHASE_I,
     alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
-    m_of_n: tuple[int, int] = ALERTING_M_OF_N,
+    logic: AlertingLogic = DO_365_LOGIC,
 ) -> _Quantities:
     """The file read, its ownship and traffic rows, their relative positions and metrics."""
     enc = read_daa(path)
@@ -128,7 +129,7 @@ def _metrics(
     z = vertical_metrics(rel_pos[:, 2], rel_vel[:, 2], lookahead=lookahead)
     alerts, levels = record_alerts(
         enc, own, traffic, rel_pos, rel_vel, dthr=dmod, tthr=tthr, lookahead=lookahead,
-        alerting_times=alerting_times, m_of_n=m_of_n,
+        alerting_times=alerting_times, logic=logic,
     )  # fmt: skip
     return _Quantities(enc, own, traffic, rel_pos[:, :2], m, z, alerts, levels)
 
@@ -144,7 +145,7 @@ def record_alerts(
     tthr: float = TTHR_PHASE_I,
     lookahead: float = LOOKAHEAD,
     alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
-    m_of_n: tuple[int, int] = ALERTING_M_OF_N,
+    logic: AlertingLogic = DO_365_LOGIC,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The times to the three volumes of alert (k, 3) and the alert levels of a file's records.
 
@@ -153,9 +154,10 @@ def record_alerts(
     pair (ownship, traffic aircraft) filtered on its own records.
     """
     pair = enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
+    times = enc.time[enc.step[traffic]]
     return volume_alerts(
-        rel_pos, rel_vel, dthr=dthr, tthr=tthr, lookahead=lookahead,
-        alerting_times=alerting_times, m_of_n=m_of_n, pair=pair,
+        rel_pos, rel_vel, times, dthr=dthr, tthr=tthr, lookahead=lookahead,
+        alerting_times=alerting_times, logic=logic, pair=pair,
     )  # fmt: skip
 
 
@@ -183,7 +185,7 @@ def conflict_rows(
     lookahead: float,
     tthr: float = TTHR_PHASE_I,
     alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
-    m_of_n: tuple[int, int] = ALERTING_M_OF_N,
+    logic: AlertingLogic = DO_365_LOGIC,
 ) -> list[list[str]]:
     """The formatted rows of ``uavoid conflicts`` for one file, in file order.
 
@@ -199,8 +201,8 @@ def conflict_rows(
         TAUMOD threshold of the volumes of alert, s.
     alerting_times : sequence of 3 float
         The alerting times of alert levels 1, 2, 3, s.
-    m_of_n : (int, int)
-        The alert levels' M-of-N filter (:func:`uavoid.conflict.do365.alert_levels`).
+    logic : AlertingLogic
+        The filter of each pair's records (:func:`uavoid.conflict.do365.alert_levels`).
 
     Returns
     -------
@@ -209,7 +211,7 @@ def conflict_rows(
     """
     metrics = _metrics(
         path, dmod=dmod, lookahead=lookahead, tthr=tthr, alerting_times=alerting_times,
-        m_of_n=m_of_n,
+        logic=logic,
     )  # fmt: skip
     return _rows(metrics)
 
@@ -305,8 +307,8 @@ def _m_of_n(text: str) -> tuple[int, int]:
     if len(parts) != 2 or not all(part.isdecimal() for part in parts):
         raise InputError("expected two integers M,N", field="--m-of-n", value=text)
     m, n = int(parts[0]), int(parts[1])
-    if not 1 <= m <= n <= MAX_ALERTING_N:
-        raise InputError(f"expected 1 <= M <= N <= {MAX_ALERTING_N}", field="--m-of-n", value=text)
+    if not 0 <= m <= n <= MAX_ALERTING_N:
+        raise InputError(f"expected 0 <= M <= N <= {MAX_ALERTING_N}", field="--m-of-n", value=text)
     return m, n
 
 
@@ -316,14 +318,18 @@ def run(args: argparse.Namespace) -> int:
     lookahead = _quantity(args.lookahead, "time", "--lookahead")
     tthr = _quantity(args.tthr, "time", "--tthr", 1e6)
     alerting_times = _alerting_times(args.alerting_times)
-    m_of_n = _m_of_n(args.m_of_n)
+    logic = AlertingLogic(
+        m_of_n=_m_of_n(args.m_of_n),
+        hysteresis_time=_quantity(args.hysteresis_time, "time", "--hysteresis-time"),
+        persistence_time=_quantity(args.persistence_time, "time", "--persistence-time"),
+    )
     if args.plot:  # (checked before the file is read)
         from uavoid.plot import figure_path
 
         output_path(str(figure_path(args.plot, "--plot")), "--plot")
     metrics = _metrics(
         args.file, dmod=dmod, lookahead=lookahead, tthr=tthr, alerting_times=alerting_times,
-        m_of_n=m_of_n,
+        logic=logic,
     )  # fmt: skip
     rows = _rows(metrics)
     if args.plot:
@@ -362,7 +368,8 @@ def register(subparsers: Any) -> None:
         help="DO-365 conflict quantities of a DAIDALUS .daa/.xyz file",
         description=(
             "For each time and traffic aircraft of a DAIDALUS .daa or .xyz encounter file, "
-            "print DAIDALUS's alert level (alerting times, then M of N), the time to each "
+            "print DAIDALUS's alert level (alerting times, then M of N, hysteresis and "
+            "persistence), the time to each "
             "DO-365 volume of alert (DO_365B_no_SUM's), the horizontal "
             "and vertical separation and closure rate (relative speeds, as DAIDALUS), "
             "projected HMD, VMD, TCPA, DCPA, TCOA and TAUMOD under DAIDALUS's column names "
@@ -411,6 +418,20 @@ def register(subparsers: Any) -> None:
         default="2,4",
         metavar="M,N",
         help="the alert level is the highest that at least M of the pair's last N records "
-        "raise (default: 2,4, DAIDALUS's alerting_m and alerting_n)",
+        "raise (default: 2,4, DAIDALUS's alerting_m and alerting_n; M = 0: no filter)",
+    )
+    parser.add_argument(
+        "--hysteresis-time",
+        default="5s",
+        metavar="T",
+        help="a pair's filter starts afresh after a gap between its records longer than "
+        "this (default: 5s, DAIDALUS's hysteresis_time; bare number: s)",
+    )
+    parser.add_argument(
+        "--persistence-time",
+        default="4s",
+        metavar="T",
+        help="an alert does not drop sooner than this after it was raised (default: 4s, "
+        "DAIDALUS's persistence_time; bare number: s)",
     )
     parser.set_defaults(func=run)

@@ -274,8 +274,9 @@ def _daa_lines(enc: Any, scenario: Any, result: Any) -> list[str]:
     return [
         f"{'well clear':<21} {flown} (DO-365 horizontal, DTHR = Rp, TTHR {TTHR_PHASE_I:g} s); "
         f"the file's flight: {record}",
-        f"{'alerts':<21} {_alerted(at, levels.max(axis=1))} (DAIDALUS's levels, horizontal, "
-        f"DTHR = Rp, every 1 s, 2 of 4); the file's flight: {_alerted(record_times, highest)}",
+        f"{'alerts':<21} {_alerted(at, levels.max(axis=1))} (DAIDALUS's DO_365B alerting, "
+        f"horizontal, DTHR = Rp, every 1 s); the file's flight: "
+        f"{_alerted(record_times, highest)}",
     ]
 
 

@@ -34,8 +34,8 @@ altitude and vertical speed), checked the same way against ``H1_SUM.daa``
 
 from __future__ import annotations
 
+import math
 import operator
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,9 +50,13 @@ __all__ = [
     "ALERTING_M_OF_N",
     "ALERTING_TIMES_PHASE_I",
     "DMOD_PHASE_I",
+    "DO_365_LOGIC",
+    "HYSTERESIS_TIME",
     "LOOKAHEAD",
+    "PERSISTENCE_TIME",
     "TTHR_PHASE_I",
     "ZTHR_ALERTS",
+    "AlertingLogic",
     "HorizontalMetrics",
     "VerticalMetrics",
     "alert_levels",
@@ -83,6 +87,12 @@ ALERTING_M_OF_N = (2, 4)
 """DAIDALUS's ``alerting_m`` and ``alerting_n`` in its DO-365 configurations."""
 MAX_ALERTING_N = 1000
 """The longest M-of-N window :func:`alert_levels` accepts (records)."""
+HYSTERESIS_TIME = 5.0
+"""DAIDALUS's ``hysteresis_time`` in its DO-365 configurations, s: a pair's alerting
+starts afresh after a gap between its records longer than this."""
+PERSISTENCE_TIME = 4.0
+"""DAIDALUS's ``persistence_time`` in its DO-365 configurations, s: an alert does not
+drop sooner than this after it was raised."""
 
 
 def _check_nonnegative(
@@ -481,42 +491,115 @@ def time_to_wcv(
     return _scalar(np.where(ok, start, np.inf))
 
 
+@dataclass(frozen=True)
+class AlertingLogic:
+    """DAIDALUS's alerting hysteresis: how each pair's raw alert levels are filtered.
+
+    The defaults are those of DAIDALUS's DO-365 configurations
+    (``DO_365A/B``, with or without SUM). :func:`alert_levels` applies it.
+
+    Attributes
+    ----------
+    m_of_n : (int, int)
+        ``M`` and ``N`` of the M-of-N filter (DAIDALUS's ``alerting_m``,
+        ``alerting_n``), ``0 <= M <= N <= 1000``; ``M = 0`` turns it off.
+    hysteresis_time : float
+        s, >= 0 (``inf``: never): a pair's filter starts afresh after a gap
+        between its records longer than this.
+    persistence_time : float
+        s, >= 0: an alert does not drop sooner than this after it was raised.
+
+    Examples
+    --------
+    DAIDALUS's CD3D and TCAS3D configurations filter nothing:
+
+    >>> AlertingLogic(m_of_n=(0, 0), hysteresis_time=0.0, persistence_time=0.0).m_of_n
+    (0, 0)
+    >>> AlertingLogic(m_of_n=(3, 2))
+    Traceback (most recent call last):
+        ...
+    uavoid.errors.InputError: m_of_n = (3, 2): expected 0 <= M <= N <= 1000
+    """
+
+    m_of_n: tuple[int, int] = ALERTING_M_OF_N
+    hysteresis_time: float = HYSTERESIS_TIME
+    persistence_time: float = PERSISTENCE_TIME
+
+    def __post_init__(self) -> None:
+        try:
+            m, n = (operator.index(x) for x in self.m_of_n)
+        except (TypeError, ValueError):
+            raise InputError(
+                "expected two integers (M, N)", field="m_of_n", value=self.m_of_n
+            ) from None
+        if not 0 <= m <= n <= MAX_ALERTING_N:
+            raise InputError(
+                f"expected 0 <= M <= N <= {MAX_ALERTING_N}", field="m_of_n", value=self.m_of_n
+            )
+        for name in ("hysteresis_time", "persistence_time"):
+            value = getattr(self, name)
+            object.__setattr__(self, name, float(_check_nonnegative(value, name, finite=False)))
+        object.__setattr__(self, "m_of_n", (m, n))
+
+
+DO_365_LOGIC = AlertingLogic()
+"""The alerting hysteresis of DAIDALUS's DO-365 configurations: 2 of 4, 5 s, 4 s."""
+
+
 def alert_levels(
     times_to_volume: ArrayLike,
+    times: ArrayLike,
+    alerting_times: ArrayLike = ALERTING_TIMES_PHASE_I,
+    logic: AlertingLogic = DO_365_LOGIC,
     *,
-    alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
-    m_of_n: tuple[int, int] = ALERTING_M_OF_N,
     pair: ArrayLike | None = None,
 ) -> NDArray[np.int64]:
-    """DAIDALUS's alert level of each record: alerting times, then an M-of-N filter.
+    """DAIDALUS's alert level of each record: alerting times, M of N, hysteresis, persistence.
 
     A record's raw level is the highest level ``i`` (1-based) whose volume is
-    entered within its alerting time, ``times_to_volume[:, i-1] <= alerting_times[i-1]``,
-    and 0 if none is. The level reported is the highest ``L`` that at least ``M``
-    of the pair's last ``N`` raw levels (this record's and the ``N - 1`` before it,
-    0 before the first) reach: so an alert is raised on its ``M``-th record and
-    dropped ``N - M + 1`` records after its last one. For DAIDALUS's own output on
-    ``H1.daa`` (``DO_365B_no_SUM``: 55, 55 and 25 s, 2 of 4, with this module's
-    :func:`time_to_wcv`) and on ``H1_SUM.daa`` (``DO_365B_SUM``: 50, 50 and 25 s,
-    applied to the times its gold file prints) this gives every row.
+    entered within its alerting time,
+    ``times_to_volume[:, i-1] <= alerting_times[..., i-1]``, and 0 if none is.
+    Each aircraft pair's records are then filtered in time order, as DAIDALUS
+    v2's alerting hysteresis does (``logic``):
 
-    Not modelled: DAIDALUS's ``hysteresis_time`` and ``persistence_time`` (5 s and
-    4 s in its DO-365 configurations) and its early alerting, which looks at its
-    guidance bands within ``early_alerting_time``. In both gold files no record
-    is more than 5 s from the last, every alert lasts more than 4 s and no early
-    alert is raised, so none of them changes a row there; elsewhere, an alert
-    shorter than the persistence time or an early alert would read differently
-    in DAIDALUS.
+    - **M of N.** The level is the highest ``L`` that at least ``M`` of the
+      pair's last ``N`` raw levels reach. A pair's first record, or its first
+      after a reset, counts ``M`` times, so its level is reported at once; after
+      it, an alert is raised on its ``M``-th record and would drop ``N - M + 1``
+      records after its last. ``M = 0`` turns the filter off (DAIDALUS's
+      ``alerting_m = 0``).
+    - **Hysteresis.** The filter starts afresh (a reset) at a record more than
+      ``hysteresis_time`` after the pair's last one, or earlier than it. So with
+      ``hysteresis_time = 0`` every record is its own raw level.
+    - **Persistence.** An alert raised at time ``t0`` does not drop before
+      ``t0 + persistence_time`` (it may rise); a reset ends it.
+    - A record at the same time as the pair's last one repeats its level and
+      is not counted.
+
+    For DAIDALUS's own output on ``H1.daa`` (``DO_365B_no_SUM``: 55, 55 and
+    25 s, 2 of 4, 5 s and 4 s, with this module's :func:`time_to_wcv`) and on
+    ``H1_SUM.daa`` (``DO_365B_SUM``: 50, 50 and 25 s, applied to the times its
+    gold file prints) this gives every row. Neither file can show the
+    hysteresis or the persistence: their records are 1 s apart and every alert
+    lasts longer than 4 s. Those two rules are taken from DAIDALUS v2's
+    ``AlertingHysteresis`` and ``MofN``, checked against a record-by-record
+    model of them in the tests.
+
+    Not modelled: DAIDALUS's early alerting, which looks at its guidance bands
+    within ``early_alerting_time``. No record of either gold file alerts early.
 
     Parameters
     ----------
     times_to_volume : array_like, shape (k, levels)
         Each record's time (s) to each level's volume (:func:`time_to_wcv`;
         ``inf`` for never, 0 inside).
-    alerting_times : sequence of float, length levels
-        s, per level.
-    m_of_n : (int, int)
-        ``M`` and ``N``, ``1 <= M <= N``.
+    times : array_like, shape (k,)
+        Each record's time, s (finite).
+    alerting_times : array_like, shape (levels,) or (k, levels)
+        s (finite, >= 0), of each level, for all records or record by record
+        (traffic of different alerters); default DO_365B's DWC_Phase_I.
+    logic : AlertingLogic
+        Default DAIDALUS's DO-365 configurations'.
     pair : array_like of int, shape (k,), optional
         Which pair (ownship, traffic aircraft) each record is of; each pair is
         filtered on its own records, taken in the order given (time order).
@@ -529,64 +612,142 @@ def alert_levels(
 
     Examples
     --------
-    A volume entered within the alerting time from the third record on: the
-    alert comes on the fourth (2 of 4) and goes three records after the last.
+    A volume entered within the alerting time at the third and fourth records,
+    1 s apart: the alert comes on the fourth (2 of 4, at 3 s). M of N would drop
+    it at 6 s, three records after the last; persistence holds it until 7 s.
 
-    >>> t = [[90.0], [60.0], [50.0], [40.0], [np.inf], [np.inf], [np.inf]]
-    >>> alert_levels(t, alerting_times=[55.0]).tolist()
-    [0, 0, 0, 1, 1, 1, 0]
+    >>> t = [[90.0], [60.0], [50.0], [40.0]] + [[np.inf]] * 4
+    >>> alert_levels(t, [0, 1, 2, 3, 4, 5, 6, 7], [55.0]).tolist()
+    [0, 0, 0, 1, 1, 1, 1, 0]
+
+    Records 10 s apart: each starts afresh, so each is its own raw level.
+
+    >>> alert_levels(t, [0, 10, 20, 30, 40, 50, 60, 70], [55.0]).tolist()
+    [0, 0, 1, 1, 0, 0, 0, 0]
     """
     tv = np.asarray(times_to_volume, dtype=float)
     if tv.ndim != 2:
         raise InputError(f"expected shape (k, levels), got {tv.shape}", field="times_to_volume")
     if np.isnan(tv).any() or (tv < 0.0).any():
         raise InputError("must be >= 0 (inf for never), not NaN", field="times_to_volume")
-    at = _check_nonnegative(alerting_times, "alerting_times", finite=True)
-    if at.shape != (tv.shape[1],):
-        raise InputError(
-            f"expected {tv.shape[1]} alerting times, one per level",
-            field="alerting_times",
-            value=alerting_times,
-        )
-    try:
-        m, n = (operator.index(x) for x in m_of_n)
-    except (TypeError, ValueError):
-        raise InputError("expected two integers (M, N)", field="m_of_n", value=m_of_n) from None
-    if not 1 <= m <= n <= MAX_ALERTING_N:
-        raise InputError(f"expected 1 <= M <= N <= {MAX_ALERTING_N}", field="m_of_n", value=m_of_n)
     k, levels = tv.shape
     if levels == 0:
         raise InputError("expected at least one level", field="times_to_volume")
+    t = np.asarray(times, dtype=float)
+    if t.shape != (k,):
+        raise InputError(f"expected shape ({k},), got {t.shape}", field="times")
+    if not np.all(np.isfinite(t)):
+        raise InputError("must be finite", field="times")
+    at = _check_nonnegative(alerting_times, "alerting_times", finite=True)
+    if at.shape not in ((levels,), (k, levels)):
+        raise InputError(
+            f"expected shape ({levels},) or ({k}, {levels}), one time per level",
+            field="alerting_times",
+            value=alerting_times,
+        )
+    if not isinstance(logic, AlertingLogic):
+        raise InputError("expected an AlertingLogic", field="logic", value=logic)
+    m, n = logic.m_of_n
     group = np.zeros(k, dtype=np.int64) if pair is None else np.asarray(pair)
     if group.shape != (k,):
         raise InputError(f"expected shape ({k},), got {group.shape}", field="pair")
     hit = tv <= at
     raw = np.where(hit.any(axis=1), levels - np.argmax(hit[:, ::-1], axis=1), 0)
     order = np.lexsort((np.arange(k), group))  # by pair, then as given: pairs contiguous
-    sorted_raw, sorted_group = raw[order], group[order]
-    position = np.arange(k)
     new_pair = np.ones(k, dtype=bool)
-    new_pair[1:] = sorted_group[1:] != sorted_group[:-1]
-    first = np.maximum.accumulate(np.where(new_pair, position, 0))  # the pair's first record
-    lo = np.maximum(position - n + 1, first)  # the window: records lo..position
-    level = np.zeros(k, dtype=np.int64)
-    for target in range(1, levels + 1):  # how many of the window reach each level
-        reach = np.concatenate([[0], np.cumsum(sorted_raw >= target)])
-        level = np.where(reach[position + 1] - reach[lo] >= m, target, level)
+    new_pair[1:] = group[order][1:] != group[order][:-1]
+    sorted_t = t[order]
+    # a record at its pair's last time repeats that record's level (DAIDALUS answers
+    # it from its last alert, without counting it)
+    fed = new_pair.copy()
+    fed[1:] |= sorted_t[1:] != sorted_t[:-1]
+    position = np.arange(k)
+    source = np.maximum.accumulate(np.where(fed, position, 0))  # the counted record it repeats
+    counted = order[fed]
+    level = _filtered_levels(
+        raw[counted], t[counted], new_pair[fed], levels, m, n,
+        logic.hysteresis_time, logic.persistence_time,
+    )  # fmt: skip
     out = np.empty(k, dtype=np.int64)
-    out[order] = level
+    out[order] = level[np.cumsum(fed)[source] - 1]
+    return out
+
+
+def _filtered_levels(
+    raw: NDArray,
+    t: NDArray,
+    new_pair: NDArray[np.bool_],
+    levels: int,
+    m: int,
+    n: int,
+    hysteresis: float,
+    persistence: float,
+) -> NDArray[np.int64]:
+    """:func:`alert_levels`'s M of N, hysteresis and persistence over records of distinct times.
+
+    ``raw``, ``t`` and ``new_pair`` are in pair order, then time order, each pair's
+    first record marked by ``new_pair``.
+    """
+    k = raw.size
+    if k == 0:
+        return np.zeros(0, dtype=np.int64)
+    step = np.diff(t, prepend=np.nan)
+    with np.errstate(invalid="ignore"):
+        reset = new_pair | ~(step > 0.0) | (step > hysteresis)
+    position = np.arange(k)
+    first = np.maximum.accumulate(np.where(reset, position, 0))  # the record last reset at
+    if m == 0:
+        mofn = raw.astype(np.int64)
+    else:
+        lo = np.maximum(position - n + 1, first)  # the window: records lo..position
+        # a reset fills the window with M copies of its record's level (one of them
+        # that record itself), pushed out one by one by the records after it
+        seeds = np.maximum(m - 1 - (position - first), 0)
+        mofn = np.zeros(k, dtype=np.int64)
+        for target in range(1, levels + 1):  # how many of the window reach each level
+            reach = np.concatenate([[0], np.cumsum(raw >= target)])
+            count = reach[position + 1] - reach[lo] + seeds * (raw[first] >= target)
+            mofn = np.where(count >= m, target, mofn)
+    if persistence == 0.0:
+        return mofn
+    # persistence: a pass over the runs of one M-of-N level, each starting at a
+    # change of level or a reset; in a run the level held can only drop, once
+    out = mofn.copy()
+    start = reset.copy()
+    start[1:] |= mofn[1:] != mofn[:-1]
+    starts = np.flatnonzero(start).tolist()
+    ends = [*starts[1:], k]
+    run_levels = mofn[starts].tolist()
+    run_resets = reset[starts].tolist()
+    run_times = t[starts].tolist()
+    last, raised = -1, math.nan  # DAIDALUS's last alert and the time it was raised
+    for a, b, level, fresh, t_a in zip(
+        starts, ends, run_levels, run_resets, run_times, strict=True
+    ):
+        if fresh:
+            last, raised = -1, math.nan
+        if last > 0 and level < last and t_a - raised < persistence:  # (NaN: False)
+            held = a + int(np.searchsorted(t[a:b] - raised, persistence, side="left"))
+            out[a:held] = last
+            if held < b:
+                last = level
+        else:
+            if level > last and level > 0:
+                raised = t_a
+            last = level
     return out
 
 
 def volume_alerts(
     rel_pos: ArrayLike,
     rel_vel: ArrayLike,
+    times: ArrayLike,
     *,
     dthr: float = DMOD_PHASE_I,
     tthr: float = TTHR_PHASE_I,
     lookahead: float = LOOKAHEAD,
-    alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
-    m_of_n: tuple[int, int] = ALERTING_M_OF_N,
+    alerting_times: ArrayLike = ALERTING_TIMES_PHASE_I,
+    logic: AlertingLogic = DO_365_LOGIC,
     pair: ArrayLike | None = None,
 ) -> tuple[NDArray, NDArray[np.int64]]:
     """The times to the three Phase I volumes of alert and the alert levels of records.
@@ -597,9 +758,11 @@ def volume_alerts(
     ----------
     rel_pos, rel_vel : array_like, shape (k, 3)
         Intruder minus ownship position (m) and velocity (m/s) of each record.
+    times : array_like, shape (k,)
+        Each record's time, s.
     dthr, tthr, lookahead : float
         As :func:`time_to_wcv`.
-    alerting_times, m_of_n, pair
+    alerting_times, logic, pair
         As :func:`alert_levels`.
 
     Returns
@@ -610,18 +773,20 @@ def volume_alerts(
 
     Examples
     --------
-    Head-on at 200 m/s closing from 8 km: TAUMOD reaches 35 s at 7.2 km, 3.96 s
-    away, within every alerting time; the warning comes on the second record.
+    Head-on at 200 m/s closing from 8 km, then from 7.8 km a second later: TAUMOD
+    reaches 35 s at 7.2 km, 3.96 s away, within every alerting time. The warning
+    comes at the first record (a pair's first record counts M times).
 
-    >>> times, levels = volume_alerts([[8000.0, 0.0, 0.0]] * 3, [[-200.0, 0.0, 0.0]] * 3)
-    >>> np.round(times[0], 2).tolist(), levels.tolist()
-    ([3.96, 3.96, 3.96], [0, 3, 3])
+    >>> rel_pos = [[8000.0, 0.0, 0.0], [7800.0, 0.0, 0.0]]
+    >>> times, levels = volume_alerts(rel_pos, [[-200.0, 0.0, 0.0]] * 2, [0.0, 1.0])
+    >>> np.round(times[:, 0], 2).tolist(), levels.tolist()
+    ([3.96, 2.96], [3, 3])
     """
-    times = np.stack(
+    to_volume = np.stack(
         [
             time_to_wcv(rel_pos, rel_vel, dthr=dthr, zthr=z, tthr=tthr, lookahead=lookahead)
             for z in ZTHR_ALERTS
         ],
         axis=-1,
     )
-    return times, alert_levels(times, alerting_times=alerting_times, m_of_n=m_of_n, pair=pair)
+    return to_volume, alert_levels(to_volume, times, alerting_times, logic, pair=pair)

@@ -17,10 +17,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uavoid.conflict.do365 import (
-    ALERTING_M_OF_N,
     ALERTING_TIMES_PHASE_I,
+    DO_365_LOGIC,
     LOOKAHEAD,
     TTHR_PHASE_I,
+    AlertingLogic,
     horizontal_metrics,
     horizontal_wcv,
     volume_alerts,
@@ -91,7 +92,7 @@ def horizontal_alert_levels(
     dthr: float | None = None,
     tthr: float = TTHR_PHASE_I,
     alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
-    m_of_n: tuple[int, int] = ALERTING_M_OF_N,
+    logic: AlertingLogic = DO_365_LOGIC,
     period: float = 1.0,
     lookahead: float = LOOKAHEAD,
 ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
@@ -118,8 +119,9 @@ def horizontal_alert_levels(
         Modified-tau threshold, s.
     alerting_times : sequence of 3 float
         s, of levels 1 to 3.
-    m_of_n : (int, int)
-        The filter's M and N.
+    logic : AlertingLogic
+        The filter of each intruder's updates (default DAIDALUS's DO-365
+        configurations').
     period : float
         s between updates, > 0.
     lookahead : float
@@ -135,9 +137,9 @@ def horizontal_alert_levels(
     Examples
     --------
     The paper's crossing starts within the alerting time of the volume, so both
-    laws raise a corrective alert (2) at once, on the second update (2 of 4).
-    ``near-optimal``'s turn clears it within seconds; the faithful law's
-    chattering heading goes on to a warning (3).
+    laws raise a corrective alert (2) at the first update (an intruder's first
+    update counts M times in the M of N). ``near-optimal``'s turn clears it
+    within seconds; the faithful law's chattering heading goes on to a warning (3).
 
     >>> from uavoid.io.scenario_file import load_scenario
     >>> from uavoid.sim import simulate
@@ -146,8 +148,8 @@ def horizontal_alert_levels(
     ...     times, levels = horizontal_alert_levels(simulate(s, law)[0], s)
     ...     alerted = times[levels[:, 0] > 0]
     ...     print(law, int(levels.max()), round(alerted[0]), round(alerted[-1]))
-    near-optimal 2 1 4
-    paper 3 1 80
+    near-optimal 2 0 4
+    paper 3 0 80
     """
     t = _recorded_times(result)
     if not (np.isfinite(period) and period > 0.0):
@@ -158,8 +160,8 @@ def horizontal_alert_levels(
     flat = np.zeros((step.size, 1))  # (co-altitude)
     columns = [
         volume_alerts(
-            np.hstack([rel_pos, flat]), np.hstack([rel_vel, flat]), dthr=d, tthr=tthr,
-            lookahead=lookahead, alerting_times=alerting_times, m_of_n=m_of_n,
+            np.hstack([rel_pos, flat]), np.hstack([rel_vel, flat]), t[step], dthr=d, tthr=tthr,
+            lookahead=lookahead, alerting_times=alerting_times, logic=logic,
         )[1]
         for rel_pos, rel_vel in _relative(result, scenario, step)
     ]  # fmt: skip
