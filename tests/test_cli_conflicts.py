@@ -11,6 +11,7 @@ from uavoid.cli import main
 DAIDALUS = Path(__file__).resolve().parents[2] / "shared" / "daidalus"
 H1 = DAIDALUS / "Scenarios" / "H1.daa"
 GOLD = DAIDALUS / "gold" / "DaidalusqAlerting-no_sum.csv"
+CONFIGURATIONS = DAIDALUS / "Configurations"
 
 
 def _split(text: str) -> list[list[str]]:
@@ -158,16 +159,67 @@ def test_malformed_file(tmp_path: Path, capsys) -> None:
     assert err.count("\n") == 1 and f"{bad}:3:" in err and "expected 8 values" in err
 
 
-def test_other_alerters_are_refused(tmp_path: Path, capsys) -> None:
+def _with_alerter(tmp_path: Path, alerter: str) -> tuple[Path, int]:
+    """H0_0_120.xyz with its first intruder row's alerter set; (path, line number)."""
     text = (DAIDALUS / "Scenarios" / "H0_0_120.xyz").read_text().splitlines()
     header = next(i for i, line in enumerate(text) if line.startswith("NAME"))
     row = header + 3  # the first intruder row, alerter column 11
     cells = text[row].split(", ")
     assert cells[0] == "Intruder" and cells[10] == "1"
-    cells[10] = "2"
+    cells[10] = alerter
     text[row] = ", ".join(cells)
-    bad = tmp_path / "alerter2.xyz"
-    bad.write_text("\n".join(text) + "\n")
-    assert main(["conflicts", str(bad)]) == 2
+    path = tmp_path / f"alerter{alerter}.xyz"
+    path.write_text("\n".join(text) + "\n")
+    return path, row + 1
+
+
+def test_other_alerters_use_their_volumes(tmp_path: Path, capsys) -> None:
+    """Traffic of alerter 2 (Phase II) and 3 (non-cooperative): DTHR 1500 and 2200 ft, TTHR 0."""
+    assert main(["conflicts", str(DAIDALUS / "Scenarios" / "H0_0_120.xyz"), "--csv", "-"]) == 0
+    plain = _split(capsys.readouterr().out)[2]
+    for alerter, dthr in (("2", 1500.0), ("3", 2200.0)):
+        path, _ = _with_alerter(tmp_path, alerter)
+        assert main(["conflicts", str(path), "--csv", "-"]) == 0
+        first = _split(capsys.readouterr().out)[2]
+        assert first[3] == alerter and first[8:] == plain[8:]  # (the same geometry)
+        # TTHR 0: the volume is the cylinder of DTHR, which a miss distance of 0.5 nmi
+        # never enters, while Phase I's 0.66 nmi volume is entered in 64.25 s
+        assert float(first[12]) * 1852.0 > dthr * 0.3048
+        assert first[5:8] == ["infty"] * 3 and plain[5] == "64.252355"
+    # an alerter the configuration does not have: one line naming the file's line
+    path, line = _with_alerter(tmp_path, "4")
+    assert main(["conflicts", str(path)]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and f"{bad}:{row + 1}: alerter = 2.0: only alerter 1" in err
+    assert err.count("\n") == 1
+    assert f"{path}:{line}: alerter = 4.0: expected an alerter of DO_365B_no_SUM, 1 to 3" in err
+    path, _ = _with_alerter(tmp_path, "3")
+    assert main(["conflicts", str(path), "--config", str(CONFIGURATIONS / "DO_365A_no_SUM.conf")])
+    assert "expected an alerter of DO_365A_no_SUM, 1 to 2" in capsys.readouterr().err
+
+
+def test_daidalus_configuration_files(tmp_path: Path, capsys) -> None:
+    # DO_365B_no_SUM.conf read: DAIDALUS's gold output again, byte for byte
+    out = tmp_path / "h1.csv"
+    conf = CONFIGURATIONS / "DO_365B_no_SUM.conf"
+    assert main(["conflicts", str(H1), "--config", str(conf), "--csv", str(out)]) == 0
+    assert out.read_bytes() == GOLD.read_bytes()
+    capsys.readouterr()
+    # the buffered well clear (1 nmi, TCOA 20 s; 60, 60, 30 s; no filter) alerts sooner
+    buffered = CONFIGURATIONS / "Buffered_DWC_SC_228_nom_a.conf"
+    assert main(["conflicts", str(H1), "--config", str(buffered), "--csv", "-"]) == 0
+    rows = _split(capsys.readouterr().out)[2:]
+    gold = _split(GOLD.read_text())[2:]
+    first = [next(float(r[0]) for r in rr if r[4] == "2") for rr in (rows, gold)]
+    assert first[0] < first[1] == 112.0
+    assert float(rows[0][13]) == float(gold[0][13])  # (VMD: the same geometry)
+    # an option replaces the configuration's value
+    assert main(["conflicts", str(H1), "--config", str(conf), "--m-of-n", "1,1", "--csv", "-"]) == 0
+    raw = [r[4] for r in _split(capsys.readouterr().out)[2:]]
+    assert raw.index("2") == [r[4] for r in gold].index("2") - 1  # (a record sooner)
+    # SUM, TCAS, a cylinder: one line naming the key
+    for name in ("DO_365B_SUM", "TCAS3D", "CD3D"):
+        assert main(["conflicts", str(H1), "--config", str(CONFIGURATIONS / f"{name}.conf")]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "_load_core_detection_det_1 = " in err
+    assert main(["conflicts", str(H1), "--config", str(tmp_path / "none.conf")]) == 2
+    assert "cannot read" in capsys.readouterr().err

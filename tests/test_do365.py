@@ -15,12 +15,18 @@ from uavoid.conflict.do365 import (
     ALERTING_M_OF_N,
     ALERTING_TIMES_PHASE_I,
     DMOD_PHASE_I,
+    DO_365B_NO_SUM,
+    DWC_NON_COOP,
+    DWC_PHASE_I,
     HYSTERESIS_TIME,
     LOOKAHEAD,
     PERSISTENCE_TIME,
     TTHR_PHASE_I,
     ZTHR_ALERTS,
+    Alerter,
     AlertingLogic,
+    DaidalusConfig,
+    WcvVolume,
     alert_levels,
     horizontal_closure_rate,
     horizontal_metrics,
@@ -32,6 +38,7 @@ from uavoid.conflict.do365 import (
     taumod,
     time_to_wcv,
     vertical_metrics,
+    volume_alerts,
 )
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
@@ -194,23 +201,36 @@ def test_vertical_metrics() -> None:
         vertical_metrics(0.0, 0.0, lookahead=-1.0)
 
 
-def test_time_to_wcv_is_when_the_projected_pair_enters_the_volume() -> None:
+@pytest.mark.parametrize("tcoa", [0.0, 20.0])
+def test_time_to_wcv_is_when_the_projected_pair_enters_the_volume(tcoa: float) -> None:
     # random straight pairs: at the time found (and on from it, while inside) the pair
-    # projected there is in violation, and on a 0.05 s grid before it never is
+    # projected there is in violation, and on a 0.05 s grid before it never is; with
+    # TCOA, vertically |sz| <= ZTHR or closing to co-altitude within TCOA (WCV_TCOA)
     rng = np.random.default_rng(5)
     n = 400
-    s = np.concatenate([rng.uniform(-20000, 20000, (n, 2)), rng.uniform(-300, 300, (n, 1))], 1)
+    dz = 300.0 if tcoa == 0.0 else 1500.0
+    s = np.concatenate([rng.uniform(-20000, 20000, (n, 2)), rng.uniform(-dz, dz, (n, 1))], 1)
     # (mostly closing, so that many enter within the lookahead)
     v_h = -s[:, :2] * rng.uniform(0.002, 0.02, (n, 1)) + rng.normal(0.0, 40.0, (n, 2))
-    v = np.concatenate([v_h, rng.uniform(-5, 5, (n, 1))], 1)
+    if tcoa == 0.0:
+        v_z = rng.uniform(-5, 5, (n, 1))
+    else:  # closing vertically, fast enough that |vz| TCOA passes ZTHR
+        v_z = -np.sign(s[:, 2:]) * rng.uniform(0.0, 15.0, (n, 1))
+    v = np.concatenate([v_h, v_z], 1)
     zthr, t_grid = ZTHR_ALERTS[1], np.arange(0.0, LOOKAHEAD + 1e-9, 0.05)
-    t_in = time_to_wcv(s, v, zthr=zthr)
+    t_in = time_to_wcv(s, v, zthr=zthr, tcoa=tcoa)
+    if tcoa:  # (and TCOA brings some entries forward)
+        assert np.sum(t_in < time_to_wcv(s, v, zthr=zthr)) > 10
     p = s[:, None, :] + v[:, None, :] * t_grid[None, :, None]  # (n, G, 3)
     m = horizontal_metrics(p[..., :2], np.broadcast_to(v[:, None, :2], p[..., :2].shape))
-    inside = horizontal_wcv(m, dthr=DMOD_PHASE_I, tthr=TTHR_PHASE_I) & (np.abs(p[..., 2]) <= zthr)
+    sz, vz = p[..., 2], v[:, None, 2]
+    closing = (sz * vz <= 0.0) & (vz != 0.0)
+    coalt = closing & (-sz / np.where(vz == 0.0, 1.0, vz) <= tcoa)
+    vertical = (np.abs(sz) <= zthr) | coalt
+    inside = horizontal_wcv(m, dthr=DMOD_PHASE_I, tthr=TTHR_PHASE_I) & vertical
     first = np.where(inside.any(axis=1), t_grid[np.argmax(inside, axis=1)], np.inf)
     finite = np.isfinite(t_in)
-    assert 20 < finite.sum() < n  # (some enter, 42 of 400; some do not)
+    assert 20 < finite.sum() < n  # (some enter, 42 of 400 without TCOA; some do not)
     np.testing.assert_array_equal(np.isfinite(first), finite)
     assert np.all(first[finite] >= t_in[finite] - 1e-9)
     assert np.all(first[finite] <= t_in[finite] + 0.05 + 1e-9)
@@ -404,3 +424,56 @@ def test_alerting_logic_rejects_bad_parameters(kwargs, field) -> None:
     with pytest.raises(InputError) as err:
         AlertingLogic(**kwargs)
     assert err.value.field == field
+
+
+def test_volume_alerts_per_alerter() -> None:
+    """Each record's volumes are its alerter's; levels beyond an alerter's print NaN."""
+    rel_pos = np.array([[8000.0, 0.0, 30.0]] * 3)
+    rel_vel = np.array([[-200.0, 0.0, 0.0]] * 3)
+    two = Alerter("two", (WcvVolume(dthr=900.0, tthr=20.0),) * 2, (60.0, 30.0))
+    config = DaidalusConfig("mixed", (DWC_PHASE_I, DWC_NON_COOP, two))
+    times, levels = volume_alerts(
+        rel_pos, rel_vel, [0.0, 0.0, 0.0], config, alerter=[1, 2, 3], pair=[0, 1, 2]
+    )
+    for row, alerter in enumerate(config.alerters):
+        for level, v in enumerate(alerter.volumes):
+            want = time_to_wcv(rel_pos[row], rel_vel[row], dthr=v.dthr, zthr=v.zthr, tthr=v.tthr)
+            assert times[row, level] == want
+    assert np.isnan(times[2, 2]) and not np.isnan(times[:2]).any()
+    # (one pair each, first records: each its raw level)
+    assert levels.tolist() == [3, 2, 2]  # (19 s to both of alerter 3's volumes)
+    assert config.max_levels == 3 and config.dmod == DMOD_PHASE_I
+    for bad in (0, 4, [1, 2], 1.5):
+        with pytest.raises(InputError) as err:
+            volume_alerts(rel_pos, rel_vel, [0.0] * 3, config, alerter=bad)
+        assert err.value.field == "alerter"
+    with pytest.raises(InputError) as err:
+        volume_alerts(rel_pos, rel_vel, [0.0] * 3, config="DO_365B_no_SUM")  # type: ignore[arg-type]
+    assert err.value.field == "config"
+
+
+@pytest.mark.parametrize(
+    ("build", "field"),
+    [
+        (lambda: WcvVolume(dthr=-1.0), "dthr"),
+        (lambda: WcvVolume(tcoa=np.inf), "tcoa"),
+        (lambda: Alerter("a", (), ()), "volumes"),
+        (lambda: Alerter("a", (WcvVolume(),), (1.0, 2.0)), "alerting_times"),
+        (lambda: DaidalusConfig(alerters=()), "alerters"),
+        (lambda: DaidalusConfig(lookahead=np.nan), "lookahead"),
+        (lambda: DaidalusConfig(corrective_level=4), "corrective_level"),
+        (lambda: DaidalusConfig(logic=(2, 4)), "logic"),  # type: ignore[arg-type]
+    ],
+)
+def test_configuration_classes_reject_bad_values(build, field: str) -> None:
+    with pytest.raises(InputError) as err:
+        build()
+    assert err.value.field == field
+
+
+def test_configuration_overridden() -> None:
+    config = DO_365B_NO_SUM.overridden(dthr=500.0, alerting_times=(10.0, 20.0, 30.0))
+    assert {v.dthr for a in config.alerters for v in a.volumes} == {500.0}
+    assert {a.alerting_times for a in config.alerters} == {(10.0, 20.0, 30.0)}
+    assert config.alerters[0].volumes[0].zthr == ZTHR_ALERTS[0]  # (the rest kept)
+    assert DO_365B_NO_SUM.overridden() == DO_365B_NO_SUM

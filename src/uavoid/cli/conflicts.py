@@ -1,10 +1,12 @@
 """``uavoid conflicts FILE``: DO-365 conflict quantities of a DAIDALUS encounter file.
 
 Reads a ``.daa`` or ``.xyz`` file (:func:`uavoid.io.daa.read_daa`) and prints,
-for each time and traffic aircraft, DAIDALUS's alerter (1; a file naming another
-is refused) and alert level (:func:`uavoid.conflict.do365.alert_levels`), the
-times to DAIDALUS's three volumes of alert (those of ``DO_365B_no_SUM.conf``,
-:func:`uavoid.conflict.do365.time_to_wcv`) and the ten geometric columns of its
+for each time and traffic aircraft, DAIDALUS's alerter (the file's ``alerter``
+column, else 1) and alert level (:func:`uavoid.conflict.do365.alert_levels`),
+the times to its alerter's three volumes of alert
+(:func:`uavoid.conflict.do365.volume_alerts`; those of ``DO_365B_no_SUM.conf``,
+or of the DAIDALUS configuration ``--config`` names,
+:func:`uavoid.io.daa_config.read_daidalus_config`) and the ten geometric columns of its
 alerting output (horizontal and vertical separation, closure rate and miss
 distance, TCPA, DCPA, TCOA, TAUMOD), under DAIDALUS's own names, order and units
 (s, nmi, ft, knot, fpm) and with its number format (6 decimals, trailing zeros
@@ -14,7 +16,7 @@ closing, level, inside DMOD). ``--plot`` draws the horizontal ones and the alert
 levels (:func:`uavoid.plot.plot_conflicts`).
 
 Quantities on the command line may carry units ("0.66nmi", "180 s"); a bare
-number is SI. Defaults are those of ``DO_365B_no_SUM.conf``.
+number is SI. Each option replaces the configuration's value.
 """
 
 from __future__ import annotations
@@ -30,25 +32,26 @@ import numpy as np
 
 from uavoid.cli import output_path, write_output
 from uavoid.conflict.do365 import (
-    ALERTING_TIMES_PHASE_I,
-    DO_365_LOGIC,
-    LOOKAHEAD,
+    DO_365B_NO_SUM,
     MAX_ALERTING_N,
-    TTHR_PHASE_I,
     ZTHR_ALERTS,
     AlertingLogic,
+    DaidalusConfig,
+    WcvVolume,
     horizontal_metrics,
     vertical_metrics,
     volume_alerts,
 )
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
+from uavoid.io.daa_config import read_daidalus_config
 from uavoid.scenario import MAX_LENGTH
 from uavoid.units import FPM, FT, KT, NMI, parse_quantity
 
 __all__ = [
     "COLUMNS",
     "conflict_rows",
+    "file_alerters",
     "format_number",
     "record_alerts",
     "register",
@@ -108,30 +111,21 @@ class _Quantities(NamedTuple):
     rel_pos: np.ndarray  # (k, 2), m
     horizontal: Any  # HorizontalMetrics
     vertical: Any  # VerticalMetrics
+    alerter: np.ndarray  # (k,), 1-based
     to_volume: np.ndarray  # (k, 3), s
     levels: np.ndarray  # (k,)
 
 
-def _metrics(
-    path: str | Path,
-    *,
-    dmod: float,
-    lookahead: float,
-    tthr: float = TTHR_PHASE_I,
-    alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
-    logic: AlertingLogic = DO_365_LOGIC,
-) -> _Quantities:
+def _metrics(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> _Quantities:
     """The file read, its ownship and traffic rows, their relative positions and metrics."""
     enc = read_daa(path)
     own, traffic, rel_pos, rel_vel = enc.relative()
-    _check_alerter(enc, traffic)
+    dmod, lookahead = config.dmod, config.lookahead
     m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dmod, lookahead=lookahead)
     z = vertical_metrics(rel_pos[:, 2], rel_vel[:, 2], lookahead=lookahead)
-    alerts, levels = record_alerts(
-        enc, own, traffic, rel_pos, rel_vel, dthr=dmod, tthr=tthr, lookahead=lookahead,
-        alerting_times=alerting_times, logic=logic,
-    )  # fmt: skip
-    return _Quantities(enc, own, traffic, rel_pos[:, :2], m, z, alerts, levels)
+    alerter = file_alerters(enc, own, traffic, config)
+    alerts, levels = record_alerts(enc, own, traffic, rel_pos, rel_vel, config, alerter=alerter)
+    return _Quantities(enc, own, traffic, rel_pos[:, :2], m, z, alerter, alerts, levels)
 
 
 def record_alerts(
@@ -140,80 +134,67 @@ def record_alerts(
     traffic: np.ndarray,
     rel_pos: np.ndarray,
     rel_vel: np.ndarray,
+    config: DaidalusConfig = DO_365B_NO_SUM,
     *,
-    dthr: float,
-    tthr: float = TTHR_PHASE_I,
-    lookahead: float = LOOKAHEAD,
-    alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
-    logic: AlertingLogic = DO_365_LOGIC,
+    alerter: Any = 1,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The times to the three volumes of alert (k, 3) and the alert levels of a file's records.
+    """The times to the volumes of alert (k, levels) and the alert levels of a file's records.
 
     ``own``, ``traffic``, ``rel_pos`` and ``rel_vel`` are rows of
     :meth:`uavoid.io.daa.DaaEncounter.relative` (a subset of them, in order), each
-    pair (ownship, traffic aircraft) filtered on its own records.
+    pair (ownship, traffic aircraft) filtered on its own records; ``alerter`` is
+    each row's (:func:`file_alerters`) or one for all.
     """
     pair = enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
     times = enc.time[enc.step[traffic]]
-    return volume_alerts(
-        rel_pos, rel_vel, times, dthr=dthr, tthr=tthr, lookahead=lookahead,
-        alerting_times=alerting_times, logic=logic, pair=pair,
-    )  # fmt: skip
+    return volume_alerts(rel_pos, rel_vel, times, config, alerter=alerter, pair=pair)
 
 
-def _check_alerter(enc: Any, traffic: np.ndarray) -> None:
-    """Refuse traffic that a file assigns to another alerter than DAIDALUS's first."""
-    alerter = enc.extras.get("alerter")
-    if alerter is None:
-        return
-    bad = np.flatnonzero(alerter[traffic] != 1.0)
+def file_alerters(
+    enc: Any, own: np.ndarray, traffic: np.ndarray, config: DaidalusConfig
+) -> np.ndarray:
+    """Each row's alerter, as DAIDALUS picks it: the file's ``alerter`` column, else 1.
+
+    The traffic aircraft's, or the ownship's with ``ownship_centric_alerting``; an
+    error naming the line for an alerter that the configuration does not have
+    (DAIDALUS leaves such traffic out of its output without a word).
+    """
+    column = enc.extras.get("alerter")
+    if column is None:
+        return np.ones(traffic.size, dtype=np.int64)
+    rows = own if config.ownship_centric else traffic
+    value = column[rows]
+    bad = np.flatnonzero(~np.isin(value, np.arange(1, len(config.alerters) + 1)))
     if bad.size:
-        row = int(traffic[bad[0]])
+        row = int(rows[bad[0]])
         raise InputError(
-            "only alerter 1 (DO_365B's DWC_Phase_I volumes) is computed",
+            f"expected an alerter of {config.name}, 1 to {len(config.alerters)}",
             field="alerter",
-            value=float(alerter[row]),
+            value=float(column[row]),
             source=enc.source,
             line=int(enc.line[row]),
         )
+    return value.astype(np.int64)
 
 
-def conflict_rows(
-    path: str | Path,
-    *,
-    dmod: float,
-    lookahead: float,
-    tthr: float = TTHR_PHASE_I,
-    alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
-    logic: AlertingLogic = DO_365_LOGIC,
-) -> list[list[str]]:
+def conflict_rows(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> list[list[str]]:
     """The formatted rows of ``uavoid conflicts`` for one file, in file order.
 
     Parameters
     ----------
     path : str or Path
         A DAIDALUS ``.daa`` or ``.xyz`` file.
-    dmod : float
-        TAUMOD distance threshold, m.
-    lookahead : float
-        Lookahead of the projected HMD, s.
-    tthr : float
-        TAUMOD threshold of the volumes of alert, s.
-    alerting_times : sequence of 3 float
-        The alerting times of alert levels 1, 2, 3, s.
-    logic : AlertingLogic
-        The filter of each pair's records (:func:`uavoid.conflict.do365.alert_levels`).
+    config : DaidalusConfig
+        The alerters, lookahead and alerting logic
+        (:func:`uavoid.io.daa_config.read_daidalus_config`); TAUMOD's DMOD is
+        :attr:`~uavoid.conflict.do365.DaidalusConfig.dmod`.
 
     Returns
     -------
     list of list of str
         One row per (time, traffic aircraft), the cells of :data:`COLUMNS`.
     """
-    metrics = _metrics(
-        path, dmod=dmod, lookahead=lookahead, tthr=tthr, alerting_times=alerting_times,
-        logic=logic,
-    )  # fmt: skip
-    return _rows(metrics)
+    return _rows(_metrics(path, config))
 
 
 def _rows(q: _Quantities) -> list[list[str]]:
@@ -241,11 +222,10 @@ def _rows(q: _Quantities) -> list[list[str]]:
     names = enc.names
     own_names = [names[i] for i in enc.aircraft[own].tolist()]
     traffic_names = [names[i] for i in enc.aircraft[traffic].tolist()]
+    columns = (times, own_names, traffic_names, q.alerter.tolist(), q.levels.tolist(), numbers)
     return [
-        [format_number(t), o, x, "1", str(level), *(format_number(v) for v in row)]
-        for t, o, x, level, row in zip(
-            times, own_names, traffic_names, q.levels.tolist(), numbers, strict=True
-        )
+        [format_number(t), o, x, str(a), str(level), *(format_number(v) for v in row)]
+        for t, o, x, a, level, row in zip(*columns, strict=True)
     ]
 
 
@@ -312,28 +292,53 @@ def _m_of_n(text: str) -> tuple[int, int]:
     return m, n
 
 
+def _config(args: argparse.Namespace) -> DaidalusConfig:
+    """The configuration of ``--config`` (default DO_365B_no_SUM's), the options over it."""
+    config = DO_365B_NO_SUM if args.config is None else read_daidalus_config(args.config)
+    if any(len(a.volumes) != len(ZTHR_ALERTS) for a in config.alerters):
+        raise InputError(
+            f"expected alerters of {len(ZTHR_ALERTS)} alert levels (the columns written)",
+            field="--config",
+            value=args.config,
+        )
+    logic = config.logic
+    logic = AlertingLogic(
+        m_of_n=logic.m_of_n if args.m_of_n is None else _m_of_n(args.m_of_n),
+        hysteresis_time=(
+            logic.hysteresis_time
+            if args.hysteresis_time is None
+            else _quantity(args.hysteresis_time, "time", "--hysteresis-time")
+        ),
+        persistence_time=(
+            logic.persistence_time
+            if args.persistence_time is None
+            else _quantity(args.persistence_time, "time", "--persistence-time")
+        ),
+    )
+    return config.overridden(
+        dthr=None if args.dmod is None else _quantity(args.dmod, "length", "--dmod", MAX_LENGTH),
+        tthr=None if args.tthr is None else _quantity(args.tthr, "time", "--tthr", 1e6),
+        alerting_times=None
+        if args.alerting_times is None
+        else _alerting_times(args.alerting_times),
+        lookahead=None
+        if args.lookahead is None
+        else _quantity(args.lookahead, "time", "--lookahead"),
+        logic=logic,
+    )
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``uavoid conflicts``; returns the exit status."""
-    dmod = _quantity(args.dmod, "length", "--dmod", MAX_LENGTH)
-    lookahead = _quantity(args.lookahead, "time", "--lookahead")
-    tthr = _quantity(args.tthr, "time", "--tthr", 1e6)
-    alerting_times = _alerting_times(args.alerting_times)
-    logic = AlertingLogic(
-        m_of_n=_m_of_n(args.m_of_n),
-        hysteresis_time=_quantity(args.hysteresis_time, "time", "--hysteresis-time"),
-        persistence_time=_quantity(args.persistence_time, "time", "--persistence-time"),
-    )
+    config = _config(args)
     if args.plot:  # (checked before the file is read)
         from uavoid.plot import figure_path
 
         output_path(str(figure_path(args.plot, "--plot")), "--plot")
-    metrics = _metrics(
-        args.file, dmod=dmod, lookahead=lookahead, tthr=tthr, alerting_times=alerting_times,
-        logic=logic,
-    )  # fmt: skip
+    metrics = _metrics(args.file, config)
     rows = _rows(metrics)
     if args.plot:
-        _plot(metrics, args.file, dmod, tthr, args.plot)
+        _plot(metrics, args.file, config.corrective_volume, args.plot)
     if args.csv is None:
         _write_table(rows, sys.stdout)
     elif args.csv == "-":
@@ -349,13 +354,13 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _plot(q: _Quantities, path: str, dthr: float, tthr: float, out: str) -> None:
+def _plot(q: _Quantities, path: str, volume: WcvVolume, out: str) -> None:
     from uavoid.plot import plot_conflicts, save_figure
 
     enc, traffic = q.enc, q.traffic
     fig = plot_conflicts(
         enc.time[enc.step[traffic]], enc.aircraft[traffic], q.rel_pos, q.horizontal,
-        names=enc.names, dthr=dthr, tthr=tthr, alert_levels=q.levels,
+        names=enc.names, dthr=volume.dthr, tthr=volume.tthr, alert_levels=q.levels,
         title=f"{Path(path).name}: DO-365 horizontal quantities and DAIDALUS alert levels",
     )  # fmt: skip
     save_figure(fig, out)
@@ -368,24 +373,31 @@ def register(subparsers: Any) -> None:
         help="DO-365 conflict quantities of a DAIDALUS .daa/.xyz file",
         description=(
             "For each time and traffic aircraft of a DAIDALUS .daa or .xyz encounter file, "
-            "print DAIDALUS's alert level (alerting times, then M of N, hysteresis and "
-            "persistence), the time to each "
-            "DO-365 volume of alert (DO_365B_no_SUM's), the horizontal "
-            "and vertical separation and closure rate (relative speeds, as DAIDALUS), "
-            "projected HMD, VMD, TCPA, DCPA, TCOA and TAUMOD under DAIDALUS's column names "
-            "and units."
+            "print DAIDALUS's alerter and alert level (alerting times, then M of N, "
+            "hysteresis and persistence), the time to each volume of alert of its alerter, "
+            "the horizontal and vertical separation and closure rate (relative speeds, as "
+            "DAIDALUS), projected HMD, VMD, TCPA, DCPA, TCOA and TAUMOD under DAIDALUS's "
+            "column names and units. The alerters and alerting logic are DAIDALUS's "
+            "DO_365B_no_SUM configuration's, or those of --config; each option below "
+            "replaces the configuration's value."
         ),
     )
     parser.add_argument("file", help="a DAIDALUS .daa (lat/lon) or .xyz (sx/sy/sz) file")
     parser.add_argument(
+        "--config",
+        metavar="CONF",
+        help="a DAIDALUS configuration (.conf) whose alerters (WCV_TAUMOD volumes), "
+        "lookahead and alerting logic to apply (default: DO_365B_no_SUM's, built in)",
+    )
+    parser.add_argument(
         "--dmod",
-        default="0.66nmi",
-        help="TAUMOD distance threshold DMOD, with a unit (default: 0.66nmi; bare number: m)",
+        help="distance threshold DTHR of every volume and DMOD of TAUMOD, with a unit "
+        "(default: the configuration's, 0.66nmi for DWC_Phase_I; bare number: m)",
     )
     parser.add_argument(
         "--lookahead",
-        default="180s",
-        help="lookahead time of the projected HMD (default: 180s; bare number: s)",
+        help="lookahead time of the volumes and the projected HMD (default: the "
+        "configuration's, 180s; bare number: s)",
     )
     parser.add_argument(
         "--csv",
@@ -401,37 +413,34 @@ def register(subparsers: Any) -> None:
     )
     parser.add_argument(
         "--tthr",
-        default="35s",
-        help="TAUMOD threshold TTHR of the well-clear volumes, for the times to them and "
-        "the violations --plot shades (default: 35s, DO-365 Phase I; DTHR is --dmod)",
+        help="TAUMOD threshold TTHR of every volume, for the times to them and the "
+        "violations --plot shades (default: the configuration's, 35s for DWC_Phase_I; "
+        "bare number: s)",
     )
     parser.add_argument(
         "--alerting-times",
-        default="55s,55s,25s",
         metavar="T1,T2,T3",
-        help="alerting times of alert levels 1, 2 and 3: a level is raised when its volume "
-        "is entered within its time (default: 55s,55s,25s, DO_365B's DWC_Phase_I; bare "
-        "numbers: s)",
+        help="alerting times of alert levels 1, 2 and 3 of every alerter: a level is raised "
+        "when its volume is entered within its time (default: the configuration's, "
+        "55s,55s,25s for DWC_Phase_I; bare numbers: s)",
     )
     parser.add_argument(
         "--m-of-n",
-        default="2,4",
         metavar="M,N",
         help="the alert level is the highest that at least M of the pair's last N records "
-        "raise (default: 2,4, DAIDALUS's alerting_m and alerting_n; M = 0: no filter)",
+        "raise (default: the configuration's alerting_m and alerting_n, 2,4; M = 0: no "
+        "filter)",
     )
     parser.add_argument(
         "--hysteresis-time",
-        default="5s",
         metavar="T",
         help="a pair's filter starts afresh after a gap between its records longer than "
-        "this (default: 5s, DAIDALUS's hysteresis_time; bare number: s)",
+        "this (default: the configuration's hysteresis_time, 5s; bare number: s)",
     )
     parser.add_argument(
         "--persistence-time",
-        default="4s",
         metavar="T",
-        help="an alert does not drop sooner than this after it was raised (default: 4s, "
-        "DAIDALUS's persistence_time; bare number: s)",
+        help="an alert does not drop sooner than this after it was raised (default: the "
+        "configuration's persistence_time, 4s; bare number: s)",
     )
     parser.set_defaults(func=run)

@@ -244,7 +244,12 @@ def _daa_lines(enc: Any, scenario: Any, result: Any) -> list[str]:
     import numpy as np
 
     from uavoid.cli.conflicts import record_alerts
-    from uavoid.conflict.do365 import TTHR_PHASE_I, horizontal_metrics, horizontal_wcv
+    from uavoid.conflict.do365 import (
+        DO_365B_NO_SUM,
+        TTHR_PHASE_I,
+        horizontal_metrics,
+        horizontal_wcv,
+    )
     from uavoid.sim.well_clear import horizontal_alert_levels, horizontal_wcv_time
 
     seconds, _ = horizontal_wcv_time(result, scenario)
@@ -267,7 +272,8 @@ def _daa_lines(enc: Any, scenario: Any, result: Any) -> list[str]:
     # times in the file's clock, as the records')
     at, levels = horizontal_alert_levels(result, scenario)
     at = at + float(enc.time[0])
-    _, file_levels = record_alerts(enc, own, traffic, rel_pos, rel_vel, dthr=dthr)
+    config = DO_365B_NO_SUM.overridden(dthr=dthr)  # (alerter 1, as the flight's)
+    _, file_levels = record_alerts(enc, own, traffic, rel_pos, rel_vel, config, alerter=1)
     record_times, slot = np.unique(times, return_inverse=True)
     highest = np.zeros(record_times.size, dtype=np.int64)
     np.maximum.at(highest, slot, file_levels)

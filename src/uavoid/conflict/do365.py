@@ -36,7 +36,8 @@ from __future__ import annotations
 
 import math
 import operator
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -44,21 +45,28 @@ from numpy.typing import ArrayLike, NDArray
 from uavoid.conflict.cpa import _as_pairs, _scalar, closest_approach
 from uavoid.errors import InputError
 from uavoid.scenario import MAX_LENGTH
-from uavoid.units import NMI
+from uavoid.units import FT, NMI
 
 __all__ = [
     "ALERTING_M_OF_N",
     "ALERTING_TIMES_PHASE_I",
     "DMOD_PHASE_I",
+    "DO_365B_NO_SUM",
     "DO_365_LOGIC",
+    "DWC_NON_COOP",
+    "DWC_PHASE_I",
+    "DWC_PHASE_II",
     "HYSTERESIS_TIME",
     "LOOKAHEAD",
     "PERSISTENCE_TIME",
     "TTHR_PHASE_I",
     "ZTHR_ALERTS",
+    "Alerter",
     "AlertingLogic",
+    "DaidalusConfig",
     "HorizontalMetrics",
     "VerticalMetrics",
+    "WcvVolume",
     "alert_levels",
     "horizontal_closure_rate",
     "horizontal_metrics",
@@ -412,17 +420,20 @@ def time_to_wcv(
     zthr: float,
     tthr: float = TTHR_PHASE_I,
     lookahead: float = LOOKAHEAD,
+    tcoa: float = 0.0,
 ) -> NDArray:
     """Time to a well-clear violation, projected straight: DAIDALUS's "Time to Volume of Alert".
 
-    The WCV_TAUMOD volume with TCOA = 0 (DAIDALUS's DO-365 configurations):
-    horizontally, DCPA <= DTHR and either the range within DTHR or closing with
-    ``0 <= TAUMOD <= TTHR`` (with DMOD = DTHR), which along the projection holds
-    from the first root of ``|s(t)|^2 + TTHR s(t).v = DTHR^2`` (or of
-    ``|s(t)| = DTHR``) until the range leaves DTHR; vertically ``|sz(t)| <= ZTHR``.
-    The time is that of entering both, 0 inside, ``inf`` if not within the
-    lookahead. For ``H1.daa`` (co-altitude) every row equals DAIDALUS's own
-    output for its three alert levels to the last printed digit.
+    The WCV_TAUMOD volume: horizontally, DCPA <= DTHR and either the range
+    within DTHR or closing with ``0 <= TAUMOD <= TTHR`` (with DMOD = DTHR), which
+    along the projection holds from the first root of
+    ``|s(t)|^2 + TTHR s(t).v = DTHR^2`` (or of ``|s(t)| = DTHR``) until the range
+    leaves DTHR; vertically ``|sz(t)| <= ZTHR`` or co-altitude within TCOA
+    (DAIDALUS's WCV_TCOA: entered at ``|sz| = max(ZTHR, |vz| TCOA)``, left at
+    ``|sz| = ZTHR``; TCOA is 0 in its DO-365 configurations, 20 s in its
+    buffered ones). The time is that of entering both, 0 inside, ``inf`` if not
+    within the lookahead. For ``H1.daa`` (co-altitude) every row equals
+    DAIDALUS's own output for its three alert levels to the last printed digit.
 
     Parameters
     ----------
@@ -432,6 +443,8 @@ def time_to_wcv(
         Distance (m), vertical (m) and modified-tau (s) thresholds.
     lookahead : float
         s.
+    tcoa : float
+        Time-to-co-altitude threshold, s.
 
     Returns
     -------
@@ -452,7 +465,8 @@ def time_to_wcv(
         raise InputError(f"expected shape (..., 3), got {s.shape} and {v.shape}", field="rel_pos")
     if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
         raise InputError("must be finite", field="rel_pos")
-    for field, value in (("dthr", dthr), ("zthr", zthr), ("tthr", tthr), ("lookahead", lookahead)):
+    thresholds = (("dthr", dthr), ("zthr", zthr), ("tthr", tthr), ("tcoa", tcoa))
+    for field, value in (*thresholds, ("lookahead", lookahead)):
         _check_nonnegative(value, field, finite=field != "lookahead")
     s, v = np.broadcast_arrays(s, v)
     sx, sy, sz = s[..., 0], s[..., 1], s[..., 2]
@@ -478,11 +492,13 @@ def time_to_wcv(
         moving, np.where(near, np.fmin(t_in, r_in), np.nan), np.where(ss <= d2, 0.0, np.nan)
     )
     h_out = np.where(moving, r_out, np.where(ss <= d2, np.inf, np.nan))
-    # vertically: |sz + vz t| <= ZTHR
+    # vertically: |sz + vz t| <= ZTHR, or (closing) co-altitude within TCOA
     still = vz == 0.0
     safe_vz = np.where(still, 1.0, vz)
     za, zb = (-zthr - sz) / safe_vz, (zthr - sz) / safe_vz
     z_in = np.where(still, np.where(np.abs(sz) <= zthr, -np.inf, np.nan), np.minimum(za, zb))
+    if tcoa > 0.0:
+        z_in = np.where(still, z_in, np.minimum(z_in, -sz / safe_vz - tcoa))
     z_out = np.where(still, np.where(np.abs(sz) <= zthr, np.inf, np.nan), np.maximum(za, zb))
     with np.errstate(invalid="ignore"):
         start = np.maximum(np.maximum(h_in, z_in), 0.0)
@@ -738,21 +754,207 @@ def _filtered_levels(
     return out
 
 
+@dataclass(frozen=True)
+class WcvVolume:
+    """A WCV_TAUMOD well-clear volume: the detector of one DAIDALUS alert level, SI.
+
+    Attributes
+    ----------
+    dthr : float
+        Distance threshold (also TAUMOD's DMOD), m.
+    zthr : float
+        Vertical threshold, m.
+    tthr : float
+        Modified-tau threshold, s.
+    tcoa : float
+        Time-to-co-altitude threshold, s.
+    """
+
+    dthr: float = DMOD_PHASE_I
+    zthr: float = ZTHR_ALERTS[1]
+    tthr: float = TTHR_PHASE_I
+    tcoa: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("dthr", "zthr", "tthr", "tcoa"):
+            value = getattr(self, name)
+            object.__setattr__(self, name, float(_check_nonnegative(value, name, finite=True)))
+
+
+@dataclass(frozen=True)
+class Alerter:
+    """A DAIDALUS alerter: the volume and the alerting time of each alert level.
+
+    Attributes
+    ----------
+    name : str
+        As in DAIDALUS's configuration (``DWC_Phase_I``).
+    volumes : tuple of WcvVolume
+        Of levels 1, 2, ... (1 preventive, 2 corrective, 3 warning in DO-365).
+    alerting_times : tuple of float
+        s, one per level: a level is raised when its volume is entered within it.
+    """
+
+    name: str
+    volumes: tuple[WcvVolume, ...]
+    alerting_times: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        volumes = tuple(self.volumes)
+        if not volumes or not all(isinstance(v, WcvVolume) for v in volumes):
+            raise InputError("expected one WcvVolume or more", field="volumes", value=self.volumes)
+        at = _check_nonnegative(self.alerting_times, "alerting_times", finite=True)
+        if at.shape != (len(volumes),):
+            raise InputError(
+                f"expected {len(volumes)} alerting times, one per level",
+                field="alerting_times",
+                value=self.alerting_times,
+            )
+        object.__setattr__(self, "volumes", volumes)
+        object.__setattr__(self, "alerting_times", tuple(at.tolist()))
+
+
+DWC_PHASE_I = Alerter(
+    "DWC_Phase_I",
+    tuple(WcvVolume(zthr=z) for z in ZTHR_ALERTS),
+    ALERTING_TIMES_PHASE_I,
+)
+"""DO-365 Phase I's alerter (DAIDALUS's ``DO_365B_no_SUM``): 0.66 nmi, 35 s; 700,
+450 and 450 ft; 55, 55 and 25 s."""
+DWC_PHASE_II = Alerter(
+    "DWC_Phase_II",
+    (WcvVolume(dthr=1500.0 * FT, zthr=450.0 * FT, tthr=0.0),) * 3,
+    (45.0, 45.0, 45.0),
+)
+"""DO-365A Phase II's alerter (terminal area): 1500 ft, TTHR 0, 450 ft; 45 s each."""
+DWC_NON_COOP = Alerter(
+    "DWC_Non_Coop",
+    (WcvVolume(dthr=2200.0 * FT, zthr=450.0 * FT, tthr=0.0),) * 3,
+    (55.0, 55.0, 25.0),
+)
+"""DO-365B's alerter of non-cooperative traffic: 2200 ft, TTHR 0, 450 ft; 55, 55, 25 s."""
+
+
+@dataclass(frozen=True)
+class DaidalusConfig:
+    """What uavoid reads of a DAIDALUS configuration: its alerters and alerting logic.
+
+    :func:`uavoid.io.daa_config.read_daidalus_config` reads one from DAIDALUS's
+    ``.conf`` file; :data:`DO_365B_NO_SUM` is DAIDALUS's ``DO_365B_no_SUM.conf``.
+
+    Attributes
+    ----------
+    name : str
+        For messages and headers.
+    alerters : tuple of Alerter
+        Alerter 1, 2, ...: the one of each traffic aircraft is the index in its
+        file's ``alerter`` column (or the ownship's, with ``ownship_centric``).
+    lookahead : float
+        DAIDALUS's ``lookahead_time``, s.
+    logic : AlertingLogic
+        ``alerting_m``, ``alerting_n``, ``hysteresis_time``, ``persistence_time``.
+    corrective_level : int
+        Alerter 1's corrective level (the first whose region is at least
+        ``corrective_region``); its DTHR is the DMOD of DAIDALUS's TAUMOD column.
+    ownship_centric : bool
+        DAIDALUS's ``ownship_centric_alerting``.
+    """
+
+    name: str = "DO_365B_no_SUM"
+    alerters: tuple[Alerter, ...] = (DWC_PHASE_I, DWC_PHASE_II, DWC_NON_COOP)
+    lookahead: float = LOOKAHEAD
+    logic: AlertingLogic = DO_365_LOGIC
+    corrective_level: int = 2
+    ownship_centric: bool = False
+
+    def __post_init__(self) -> None:
+        alerters = tuple(self.alerters)
+        if not alerters or not all(isinstance(a, Alerter) for a in alerters):
+            raise InputError("expected one Alerter or more", field="alerters", value=self.alerters)
+        lookahead = float(_check_nonnegative(self.lookahead, "lookahead", finite=False))
+        if not isinstance(self.logic, AlertingLogic):
+            raise InputError("expected an AlertingLogic", field="logic", value=self.logic)
+        level = self.corrective_level
+        if not (isinstance(level, int) and 1 <= level <= len(alerters[0].volumes)):
+            raise InputError(
+                f"expected a level of alerter 1, 1 to {len(alerters[0].volumes)}",
+                field="corrective_level",
+                value=level,
+            )
+        object.__setattr__(self, "alerters", alerters)
+        object.__setattr__(self, "lookahead", lookahead)
+
+    @property
+    def max_levels(self) -> int:
+        """The most alert levels of any alerter."""
+        return max(len(a.volumes) for a in self.alerters)
+
+    @property
+    def corrective_volume(self) -> WcvVolume:
+        """Alerter 1's corrective level's volume."""
+        return self.alerters[0].volumes[self.corrective_level - 1]
+
+    @property
+    def dmod(self) -> float:
+        """m: the corrective volume's DTHR, the DMOD of DAIDALUS's TAUMOD column."""
+        return self.corrective_volume.dthr
+
+    def overridden(
+        self,
+        *,
+        dthr: float | None = None,
+        tthr: float | None = None,
+        alerting_times: Sequence[float] | None = None,
+        lookahead: float | None = None,
+        logic: AlertingLogic | None = None,
+    ) -> DaidalusConfig:
+        """The configuration with the values given replaced in every alerter and level.
+
+        Examples
+        --------
+        >>> DO_365B_NO_SUM.overridden(dthr=500.0).alerters[2].volumes[0].dthr
+        500.0
+        """
+        alerters = []
+        for alerter in self.alerters:
+            volumes = tuple(
+                replace(
+                    v,
+                    dthr=v.dthr if dthr is None else dthr,
+                    tthr=v.tthr if tthr is None else tthr,
+                )
+                for v in alerter.volumes
+            )
+            times = alerter.alerting_times if alerting_times is None else tuple(alerting_times)
+            alerters.append(Alerter(alerter.name, volumes, times))
+        return replace(
+            self,
+            alerters=tuple(alerters),
+            lookahead=self.lookahead if lookahead is None else lookahead,
+            logic=self.logic if logic is None else logic,
+        )
+
+
+DO_365B_NO_SUM = DaidalusConfig()
+"""DAIDALUS's ``DO_365B_no_SUM.conf``: alerters DWC_Phase_I, DWC_Phase_II and
+DWC_Non_Coop, 180 s, 2 of 4, 5 s, 4 s, corrective level 2 (a test compares it with
+the file read)."""
+
+
 def volume_alerts(
     rel_pos: ArrayLike,
     rel_vel: ArrayLike,
     times: ArrayLike,
+    config: DaidalusConfig = DO_365B_NO_SUM,
     *,
-    dthr: float = DMOD_PHASE_I,
-    tthr: float = TTHR_PHASE_I,
-    lookahead: float = LOOKAHEAD,
-    alerting_times: ArrayLike = ALERTING_TIMES_PHASE_I,
-    logic: AlertingLogic = DO_365_LOGIC,
+    alerter: ArrayLike = 1,
     pair: ArrayLike | None = None,
 ) -> tuple[NDArray, NDArray[np.int64]]:
-    """The times to the three Phase I volumes of alert and the alert levels of records.
+    """The times to the volumes of alert and the alert levels of records, as DAIDALUS.
 
-    :func:`time_to_wcv` for each volume (``ZTHR_ALERTS``), then :func:`alert_levels`.
+    For each record, :func:`time_to_wcv` for each level's volume of its alerter
+    (over the configuration's lookahead), then :func:`alert_levels` with that
+    alerter's alerting times and the configuration's logic.
 
     Parameters
     ----------
@@ -760,15 +962,17 @@ def volume_alerts(
         Intruder minus ownship position (m) and velocity (m/s) of each record.
     times : array_like, shape (k,)
         Each record's time, s.
-    dthr, tthr, lookahead : float
-        As :func:`time_to_wcv`.
-    alerting_times, logic, pair
+    config : DaidalusConfig
+        Default DAIDALUS's ``DO_365B_no_SUM``.
+    alerter : array_like of int, shape () or (k,)
+        Each record's alerter, 1-based into ``config.alerters``.
+    pair
         As :func:`alert_levels`.
 
     Returns
     -------
-    times : ndarray, shape (k, 3)
-        s to the volumes of levels 1, 2, 3.
+    times : ndarray, shape (k, config.max_levels)
+        s to the volume of each level; NaN beyond the levels of a record's alerter.
     levels : ndarray of int64, shape (k,)
 
     Examples
@@ -781,12 +985,47 @@ def volume_alerts(
     >>> times, levels = volume_alerts(rel_pos, [[-200.0, 0.0, 0.0]] * 2, [0.0, 1.0])
     >>> np.round(times[:, 0], 2).tolist(), levels.tolist()
     ([3.96, 2.96], [3, 3])
+
+    As non-cooperative traffic (alerter 3: DTHR 2200 ft, TTHR 0), 36.65 s away:
+    a corrective alert.
+
+    >>> times, levels = volume_alerts(rel_pos, [[-200.0, 0.0, 0.0]] * 2, [0.0, 1.0], alerter=3)
+    >>> np.round(times[:, 0], 2).tolist(), levels.tolist()
+    ([36.65, 35.65], [2, 2])
     """
-    to_volume = np.stack(
-        [
-            time_to_wcv(rel_pos, rel_vel, dthr=dthr, zthr=z, tthr=tthr, lookahead=lookahead)
-            for z in ZTHR_ALERTS
-        ],
-        axis=-1,
-    )
-    return to_volume, alert_levels(to_volume, times, alerting_times, logic, pair=pair)
+    if not isinstance(config, DaidalusConfig):
+        raise InputError("expected a DaidalusConfig", field="config", value=config)
+    s = np.asarray(rel_pos, dtype=float)
+    v = np.asarray(rel_vel, dtype=float)
+    if s.ndim != 2 or s.shape != v.shape:
+        raise InputError(
+            f"expected two arrays of shape (k, 3), got {s.shape} and {v.shape}", field="rel_pos"
+        )
+    k = s.shape[0]
+    which = np.asarray(alerter)
+    if which.dtype.kind not in "iu" or which.ndim > 1:
+        raise InputError("expected integers, one per record", field="alerter", value=alerter)
+    which = np.broadcast_to(which, (k,)) if which.ndim == 0 else which
+    if which.shape != (k,):
+        raise InputError(f"expected shape ({k},), got {which.shape}", field="alerter")
+    bad = (which < 1) | (which > len(config.alerters))
+    if bad.any():
+        raise InputError(
+            f"expected an alerter of {config.name}, 1 to {len(config.alerters)}",
+            field="alerter",
+            value=int(which[bad][0]),
+        )
+    to_volume = np.full((k, config.max_levels), np.nan)
+    alerting_times = np.zeros((k, config.max_levels))  # (levels beyond: never entered)
+    for index, one in enumerate(config.alerters, start=1):
+        mine = np.flatnonzero(which == index)
+        if mine.size == 0:
+            continue
+        for level, volume in enumerate(one.volumes):
+            to_volume[mine, level] = time_to_wcv(
+                s[mine], v[mine], dthr=volume.dthr, zthr=volume.zthr, tthr=volume.tthr,
+                tcoa=volume.tcoa, lookahead=config.lookahead,
+            )  # fmt: skip
+        alerting_times[mine, : len(one.alerting_times)] = one.alerting_times
+    entered = np.where(np.isnan(to_volume), np.inf, to_volume)
+    return to_volume, alert_levels(entered, times, alerting_times, config.logic, pair=pair)

@@ -11,17 +11,13 @@ gives the DAIDALUS alert levels the flight would raise, from the same projection
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 from numpy.typing import NDArray
 
 from uavoid.conflict.do365 import (
-    ALERTING_TIMES_PHASE_I,
-    DO_365_LOGIC,
-    LOOKAHEAD,
+    DO_365B_NO_SUM,
     TTHR_PHASE_I,
-    AlertingLogic,
+    DaidalusConfig,
     horizontal_metrics,
     horizontal_wcv,
     volume_alerts,
@@ -88,22 +84,19 @@ def horizontal_wcv_time(
 def horizontal_alert_levels(
     result: SimulationResult,
     scenario: Scenario,
+    config: DaidalusConfig = DO_365B_NO_SUM,
     *,
     dthr: float | None = None,
-    tthr: float = TTHR_PHASE_I,
-    alerting_times: Sequence[float] = ALERTING_TIMES_PHASE_I,
-    logic: AlertingLogic = DO_365_LOGIC,
     period: float = 1.0,
-    lookahead: float = LOOKAHEAD,
 ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """The DAIDALUS alert levels a flown encounter raises, intruder by intruder.
 
     Every ``period`` seconds (DAIDALUS's update, 1 s in its files), from the
-    first recorded step at or after that time: the time to each of the three
-    volumes of alert of the straight projections
-    (:func:`uavoid.conflict.do365.time_to_wcv`, DTHR = Rp by default, TTHR
-    ``tthr``), then the alerting times and the M-of-N filter
-    (:func:`uavoid.conflict.do365.alert_levels`). The flight is horizontal, so
+    first recorded step at or after that time: the time to each volume of alert
+    of ``config``'s first alerter (DWC_Phase_I's by default, DTHR = Rp by default)
+    along the straight projections, then its alerting times and the
+    configuration's filter (:func:`uavoid.conflict.do365.volume_alerts`). The
+    flight is horizontal, so
     the vertical thresholds are not applied (co-altitude traffic): for traffic
     at another altitude the levels overstate DAIDALUS's.
 
@@ -113,19 +106,13 @@ def horizontal_alert_levels(
         One recorded flight of ``scenario``.
     scenario : Scenario
         The scenario flown.
+    config : DaidalusConfig
+        Its alerter 1, lookahead and alerting logic (default DAIDALUS's
+        ``DO_365B_no_SUM``).
     dthr : float, optional
-        Distance threshold, m (default the scenario's Rp).
-    tthr : float
-        Modified-tau threshold, s.
-    alerting_times : sequence of 3 float
-        s, of levels 1 to 3.
-    logic : AlertingLogic
-        The filter of each intruder's updates (default DAIDALUS's DO-365
-        configurations').
+        Distance threshold of every level, m (default the scenario's Rp).
     period : float
         s between updates, > 0.
-    lookahead : float
-        s.
 
     Returns
     -------
@@ -156,13 +143,10 @@ def horizontal_alert_levels(
         raise InputError("must be finite and > 0", field="period", value=period)
     times = np.arange(t[0], t[-1] + 1e-9, period)
     step = np.minimum(np.searchsorted(t, times - 1e-9), t.size - 1)
-    d = scenario.safety_radius if dthr is None else float(dthr)
+    config = config.overridden(dthr=scenario.safety_radius if dthr is None else float(dthr))
     flat = np.zeros((step.size, 1))  # (co-altitude)
     columns = [
-        volume_alerts(
-            np.hstack([rel_pos, flat]), np.hstack([rel_vel, flat]), t[step], dthr=d, tthr=tthr,
-            lookahead=lookahead, alerting_times=alerting_times, logic=logic,
-        )[1]
+        volume_alerts(np.hstack([rel_pos, flat]), np.hstack([rel_vel, flat]), t[step], config)[1]
         for rel_pos, rel_vel in _relative(result, scenario, step)
     ]  # fmt: skip
     levels = np.stack(columns, axis=-1) if columns else np.zeros((step.size, 0), dtype=np.int64)

@@ -1,0 +1,194 @@
+"""Read a DAIDALUS configuration (``.conf``): its alerters and alerting logic.
+
+DAIDALUS v2 writes and reads its parameters as ``key = value [unit]`` lines,
+``#`` comments between them (``DO_365B_no_SUM.conf`` and the others shipped with
+it). :func:`read_daidalus_config` keeps what uavoid computes and checks that the
+rest does not change it:
+
+- ``lookahead_time``; ``alerting_m``, ``alerting_n``, ``hysteresis_time`` and
+  ``persistence_time`` (:class:`uavoid.conflict.do365.AlertingLogic`);
+  ``corrective_region`` and ``ownship_centric_alerting``;
+- ``alerters``, and for each alerter ``A`` and level ``i`` from 1 while
+  ``A_alert_i_region`` is given: ``A_alert_i_alerting_time``, the detector
+  ``A_alert_i_detector = D``, which must be loaded as
+  ``A_load_core_detection_D = gov.nasa.larcfm.ACCoRD.WCV_TAUMOD``, and its
+  ``A_D_WCV_DTHR``, ``_ZTHR``, ``_TTHR`` and ``_TCOA``.
+
+Refused, one error naming the key: another detector (``WCV_TAUMOD_SUM``, whose
+volumes SUM widens by the sensor uncertainty; ``CDCylinder``; TCAS's), DAIDALUS's
+terminal-area logic (``dta_logic`` other than 0), a missing key, a value or unit
+that does not parse. The bands parameters (and early alerting, which needs them)
+are read by DAIDALUS only for its guidance; uavoid ignores them.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from uavoid.conflict.do365 import Alerter, AlertingLogic, DaidalusConfig, WcvVolume
+from uavoid.errors import InputError, UnitError
+from uavoid.units import parse_quantity
+
+__all__ = ["REGIONS", "read_daidalus_config"]
+
+REGIONS = ("NONE", "FAR", "MID", "NEAR")
+"""DAIDALUS's conflict regions of an alert level, least severe first."""
+
+_LINE = re.compile(r"^\s*([^=\s#][^=]*?)\s*=\s*(.*?)\s*$")
+_VALUE = re.compile(r"^(.*?)\s*(?:\[([^\]]*)\])?$")
+_WCV_TAUMOD = "gov.nasa.larcfm.ACCoRD.WCV_TAUMOD"
+
+
+def read_daidalus_config(path: str | Path) -> DaidalusConfig:
+    """The alerters and alerting logic of a DAIDALUS ``.conf`` file.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    DaidalusConfig
+        Named after the file's stem.
+
+    Raises
+    ------
+    InputError
+        Naming the file, the line and the key, for what the module docstring
+        lists.
+
+    Notes
+    -----
+    ``read_daidalus_config("DO_365B_no_SUM.conf")`` equals
+    :data:`uavoid.conflict.do365.DO_365B_NO_SUM`, alerters ``DWC_Phase_I``,
+    ``DWC_Phase_II`` and ``DWC_Non_Coop``; ``tests/test_daa_config.py`` reads
+    every configuration in ``../shared/daidalus/Configurations``.
+    """
+    path = Path(path)
+    source = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read: {exc}", source=source) from None
+    entries: dict[str, tuple[str, str | None, int]] = {}
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        match = _LINE.match(line)
+        if match is None:
+            raise InputError("expected key = value [unit]", source=source, line=lineno)
+        key, rest = match.groups()
+        if key in entries:
+            raise InputError("given twice", field=key, source=source, line=lineno)
+        value, unit = _VALUE.match(rest).groups()  # type: ignore[union-attr]  # (always matches)
+        entries[key] = (value, unit, lineno)
+    return _Reader(entries, source, path.stem).config()
+
+
+class _Reader:
+    """Typed look-ups in a configuration's entries, each error naming key and line."""
+
+    def __init__(self, entries: dict[str, tuple[str, str | None, int]], source: str, name: str):
+        self.entries, self.source, self.name = entries, source, name
+
+    def _entry(self, key: str) -> tuple[str, str | None, int | None]:
+        if key not in self.entries:
+            raise InputError("missing", field=key, source=self.source)
+        return self.entries[key]
+
+    def _error(self, message: str, key: str) -> InputError:
+        value, _, line = self._entry(key)
+        return InputError(message, field=key, value=value, source=self.source, line=line)
+
+    def text(self, key: str) -> str:
+        return self._entry(key)[0]
+
+    def quantity(self, key: str, kind: str) -> float:
+        value, unit, line = self._entry(key)
+        try:
+            number = parse_quantity(value if unit is None else f"{value} {unit}", kind, field=key)
+        except (InputError, UnitError) as exc:
+            raise InputError(
+                exc.message, field=key, value=value, source=self.source, line=line
+            ) from None
+        if number < 0.0:
+            raise self._error("must be >= 0", key)
+        return number
+
+    def integer(self, key: str) -> int:
+        value = self.text(key)
+        if not re.fullmatch(r"[+-]?\d+", value):
+            raise self._error("expected an integer", key)
+        return int(value)
+
+    def boolean(self, key: str) -> bool:
+        value = self.text(key).lower()
+        if value not in ("true", "false"):
+            raise self._error("expected true or false", key)
+        return value == "true"
+
+    def region(self, key: str) -> int:
+        value = self.text(key).upper()
+        if value not in REGIONS:
+            raise self._error(f"expected one of {', '.join(REGIONS)}", key)
+        return REGIONS.index(value)
+
+    def alerter(self, name: str, corrective: int) -> tuple[Alerter, int]:
+        """The alerter and its corrective level (0 if none)."""
+        volumes, times, regions = [], [], []
+        level = 1
+        while f"{name}_alert_{level}_region" in self.entries:
+            prefix = f"{name}_alert_{level}"
+            regions.append(self.region(f"{prefix}_region"))
+            times.append(self.quantity(f"{prefix}_alerting_time", "time"))
+            detector = self.text(f"{prefix}_detector")
+            load = f"{name}_load_core_detection_{detector}"
+            if self.text(load) != _WCV_TAUMOD:
+                raise self._error(
+                    f"only {_WCV_TAUMOD} volumes are computed (not SUM's, a cylinder's or TCAS's)",
+                    load,
+                )
+            det = f"{name}_{detector}_WCV"
+            volumes.append(
+                WcvVolume(
+                    dthr=self.quantity(f"{det}_DTHR", "length"),
+                    zthr=self.quantity(f"{det}_ZTHR", "length"),
+                    tthr=self.quantity(f"{det}_TTHR", "time"),
+                    tcoa=self.quantity(f"{det}_TCOA", "time"),
+                )
+            )
+            level += 1
+        if not volumes:
+            raise InputError("no alert level (no _alert_1_region)", field=name, source=self.source)
+        levels = [i for i, r in enumerate(regions, start=1) if r >= corrective]
+        return Alerter(name, tuple(volumes), tuple(times)), (levels[0] if levels else 0)
+
+    def config(self) -> DaidalusConfig:
+        if self.integer("dta_logic") != 0:
+            raise self._error("DAIDALUS's terminal-area logic is not modelled", "dta_logic")
+        corrective = self.region("corrective_region")
+        names = [n.strip() for n in self.text("alerters").split(",")]
+        if not all(names):
+            raise self._error("expected names separated by commas", "alerters")
+        alerters = [self.alerter(n, corrective) for n in names]
+        if alerters[0][1] == 0:
+            raise self._error(f"no level of {names[0]} is this region or more", "corrective_region")
+        m, n = self.integer("alerting_m"), self.integer("alerting_n")
+        try:
+            logic = AlertingLogic(
+                m_of_n=(m, n),
+                hysteresis_time=self.quantity("hysteresis_time", "time"),
+                persistence_time=self.quantity("persistence_time", "time"),
+            )
+        except InputError as exc:
+            key = "alerting_m" if exc.field == "m_of_n" else exc.field
+            raise self._error(exc.message, key or "alerting_m") from None
+        return DaidalusConfig(
+            name=self.name,
+            alerters=tuple(a for a, _ in alerters),
+            lookahead=self.quantity("lookahead_time", "time"),
+            logic=logic,
+            corrective_level=alerters[0][1],
+            ownship_centric=self.boolean("ownship_centric_alerting"),
+        )

@@ -1,0 +1,116 @@
+"""Tests of uavoid.io.daa_config: DAIDALUS's own configuration files, read."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from uavoid.conflict.do365 import (
+    DO_365B_NO_SUM,
+    DWC_PHASE_I,
+    DWC_PHASE_II,
+    AlertingLogic,
+    WcvVolume,
+)
+from uavoid.errors import InputError
+from uavoid.io.daa_config import read_daidalus_config
+from uavoid.units import FT, NMI
+
+CONFIGURATIONS = Path(__file__).resolve().parents[2] / "shared" / "daidalus" / "Configurations"
+
+
+def test_do365b_no_sum_is_the_built_in_configuration() -> None:
+    config = read_daidalus_config(CONFIGURATIONS / "DO_365B_no_SUM.conf")
+    assert config == DO_365B_NO_SUM  # (every threshold to the bit)
+    assert config.dmod == 0.66 * NMI and config.corrective_volume.tthr == 35.0
+
+
+def test_do365a_no_sum_has_phase_i_and_ii() -> None:
+    config = read_daidalus_config(CONFIGURATIONS / "DO_365A_no_SUM.conf")
+    assert config.name == "DO_365A_no_SUM"
+    assert config.alerters == (DWC_PHASE_I, DWC_PHASE_II)
+    assert config.logic == AlertingLogic() and not config.ownship_centric
+
+
+@pytest.mark.parametrize("name", ["Buffered_DWC_SC_228_nom_a", "Buffered_DWC_SC_228_nom_b"])
+def test_buffered_configurations(name: str) -> None:
+    config = read_daidalus_config(CONFIGURATIONS / f"{name}.conf")
+    (alerter,) = config.alerters
+    assert alerter.name == "Buffered_DWC_Phase_I"
+    assert alerter.volumes[0] == WcvVolume(dthr=NMI, zthr=750.0 * FT, tthr=35.0, tcoa=20.0)
+    assert alerter.alerting_times == (60.0, 60.0, 30.0)
+    assert config.logic == AlertingLogic(m_of_n=(0, 0), hysteresis_time=0.0, persistence_time=0.0)
+    assert config.ownship_centric and config.corrective_level == 2
+
+
+@pytest.mark.parametrize(
+    ("name", "key"),
+    [
+        ("DO_365A_SUM", "DWC_Phase_I_SUM_load_core_detection_det_1"),
+        ("DO_365B_SUM", "DWC_Phase_I_SUM_load_core_detection_det_1"),
+        ("CD3D", "CD3D_load_core_detection_det_1"),
+        ("TCAS3D", "TCASII_load_core_detection_det_1"),
+    ],
+)
+def test_other_detectors_are_refused_naming_the_key(name: str, key: str) -> None:
+    path = CONFIGURATIONS / f"{name}.conf"
+    with pytest.raises(InputError) as err:
+        read_daidalus_config(path)
+    assert err.value.field == key and err.value.source == str(path)
+    lines = path.read_text().splitlines()
+    assert lines[err.value.line - 1].startswith(f"{key} = ")
+    assert "only gov.nasa.larcfm.ACCoRD.WCV_TAUMOD volumes" in str(err.value)
+
+
+def _edited(tmp_path: Path, **changes: str | None) -> Path:
+    """DO_365B_no_SUM.conf with keys set (or removed, None), written to tmp_path."""
+    lines = []
+    for line in (CONFIGURATIONS / "DO_365B_no_SUM.conf").read_text().splitlines():
+        key = line.split(" = ")[0]
+        if key in changes:
+            if changes[key] is not None:
+                lines.append(f"{key} = {changes[key]}")
+        else:
+            lines.append(line)
+    path = tmp_path / "edited.conf"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("changes", "field"),
+    [
+        ({"lookahead_time": None}, "lookahead_time"),
+        ({"lookahead_time": "3 [ft]"}, "lookahead_time"),
+        ({"lookahead_time": "soon [s]"}, "lookahead_time"),
+        ({"hysteresis_time": "-5.0 [s]"}, "hysteresis_time"),
+        ({"alerting_m": "two"}, "alerting_m"),
+        ({"alerting_m": "5"}, "alerting_m"),
+        ({"dta_logic": "1"}, "dta_logic"),
+        ({"corrective_region": "SOON"}, "corrective_region"),
+        ({"ownship_centric_alerting": "maybe"}, "ownship_centric_alerting"),
+        ({"DWC_Phase_II_det_2_WCV_ZTHR": None}, "DWC_Phase_II_det_2_WCV_ZTHR"),
+        ({"DWC_Phase_I_det_3_WCV_DTHR": "0.66 [s]"}, "DWC_Phase_I_det_3_WCV_DTHR"),
+        ({"DWC_Phase_I_alert_1_alerting_time": "nan [s]"}, "DWC_Phase_I_alert_1_alerting_time"),
+        ({"alerters": "DWC_Phase_I,,DWC_Non_Coop"}, "alerters"),
+        ({"alerters": "DWC_Phase_III"}, "DWC_Phase_III"),
+    ],
+)
+def test_bad_entries_name_their_key(tmp_path: Path, changes, field: str) -> None:
+    with pytest.raises(InputError) as err:
+        read_daidalus_config(_edited(tmp_path, **changes))
+    assert err.value.field == field
+
+
+def test_malformed_files(tmp_path: Path) -> None:
+    path = tmp_path / "x.conf"
+    path.write_text("# a comment\nlookahead_time 180\n")
+    with pytest.raises(InputError, match="expected key = value") as err:
+        read_daidalus_config(path)
+    assert err.value.line == 2
+    path.write_text("alerting_m = 2\nalerting_m = 3\n")
+    with pytest.raises(InputError, match="given twice"):
+        read_daidalus_config(path)
+    with pytest.raises(InputError, match="cannot read"):
+        read_daidalus_config(tmp_path / "missing.conf")
