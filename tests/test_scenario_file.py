@@ -112,6 +112,8 @@ def _line_of(text: str, fragment: str) -> int:
         # (a turn of a year: the law's predictions at its end took hours a step)
         ('"0.1 rad/s"', '"1e-6 rad/s"', "ownship.max_turn_rate", "1e-6 rad/s"),
         ('radius = "6000 ft"', 'radius = "0 ft"', "separation.radius", "0 ft"),
+        # (a micrometre: near-optimal flew straight through the paper's crossing intruder)
+        ('radius = "6000 ft"', 'radius = "1e-6 m"', "separation.radius", "1e-6 m"),
         ('goal_tolerance = "100 ft"', 'goal_tolerance = "-1 ft"', "ownship.goal_tolerance",
          "-1 ft"),
         ('display_units = "ft"', 'display_units = "yd"', "display_units", "yd"),

@@ -16,7 +16,15 @@ from numpy.typing import NDArray
 from uavoid.errors import ScenarioError
 from uavoid.motion.base import Composite, MotionModel
 
-__all__ = ["MAX_LENGTH", "MAX_SPEED", "MAX_STEPS", "MIN_TURN_RATE", "Intruder", "Scenario"]
+__all__ = [
+    "MAX_LENGTH",
+    "MAX_SPEED",
+    "MAX_STEPS",
+    "MIN_SAFETY_RADIUS",
+    "MIN_TURN_RATE",
+    "Intruder",
+    "Scenario",
+]
 
 MAX_STEPS = 10_000_000
 """Most steps of one encounter (``max_time / dt``): 11.6 days at 0.1 s."""
@@ -28,6 +36,11 @@ MAX_SPEED = 1e4
 MIN_TURN_RATE = 1e-4
 """rad/s: the smallest turn-rate limit C, a full turn in 17 h (0.0057 deg/s). Slower,
 the law's predictions at the end of a turn reach days ahead and a run takes hours."""
+MIN_SAFETY_RADIUS = 1e-3
+"""m: the smallest protected radius Rp, a millimetre. The laws allow micrometres for
+rounding (``near-optimal`` keeps ``Rp - 1e-6 m`` when it must): at Rp = 1e-6 m
+it flew straight through the paper's crossing intruder, and the numerical
+optimum squares Rp (1e-300 ft underflowed and no start verified)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,7 +106,8 @@ class Scenario:
         ``display_units`` not one of m, ft, nmi; a ``dt``, ``max_time``,
         ``speed``, ``max_turn_rate``, ``goal_tolerance`` or ``safety_radius``
         that is not finite and positive; ``max_turn_rate`` below
-        :data:`MIN_TURN_RATE`; ``dt > max_time``; a position, goal or
+        :data:`MIN_TURN_RATE`; ``safety_radius`` below :data:`MIN_SAFETY_RADIUS`;
+        ``dt > max_time``; a position, goal or
         heading that is not finite; a goal within ``goal_tolerance`` of the
         start (the run would end at once); two intruders of the same name; an
         ownship that starts inside an intruder's protected circle (distance
@@ -194,6 +208,12 @@ def _validate(s: Scenario) -> None:
             f"must be at least {MIN_TURN_RATE:g} rad/s (a full turn in 17 h)",
             field="max_turn_rate",
             value=s.max_turn_rate,
+        )
+    if s.safety_radius < MIN_SAFETY_RADIUS:
+        raise ScenarioError(
+            f"must be at least {MIN_SAFETY_RADIUS:g} m (a millimetre)",
+            field="safety_radius",
+            value=s.safety_radius,
         )
     for name, top, unit in (
         ("speed", MAX_SPEED, "m/s"),
