@@ -28,6 +28,9 @@ from uavoid.units import DEG, FT, KT, NMI, parse_quantity, to_unit, unit_factor
         ("2 min", "time", 120.0),
         ("-90 deg", "angle", -math.pi / 2),
         ("1e3 m", "length", 1000.0),
+        ("1 mm", "length", 0.001),
+        ("2.5 cm", "length", 0.025),
+        ("50 ms", "time", 0.05),
         ("[ft]", "length", None),
     ],
 )
