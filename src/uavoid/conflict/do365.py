@@ -30,6 +30,14 @@ altitude and vertical speed), checked the same way against ``H1_SUM.daa``
   lookahead ``T``, ``|sz + vz T|`` if they converge later, ``|sz|`` otherwise.
 - *Projected TCOA*: ``-sz / vz``, printed only when >= 0 (DAIDALUS returns
   -infinity for ``vz == 0``, so co-altitude level traffic prints none).
+
+and of its alerting: the time to each level's volume of alert
+(:func:`time_to_wcv`, a :class:`WcvVolume`), each traffic aircraft's
+:class:`Alerter`, the alert level with DAIDALUS's M of N, hysteresis and
+persistence (:func:`alert_levels`, an :class:`AlertingLogic`), all of a
+:class:`DaidalusConfig` (:data:`DO_365B_NO_SUM`, or one read from DAIDALUS's
+``.conf`` files by :func:`uavoid.io.daa_config.read_daidalus_config`), at once
+in :func:`volume_alerts`.
 """
 
 from __future__ import annotations
