@@ -34,6 +34,35 @@ def test_replays_daidalus_h1(tmp_path: Path, capsys) -> None:
     assert out.read_bytes() == GOLD.read_bytes()
 
 
+def test_replays_daidalus_h1_sum_with_its_sum_configuration(tmp_path: Path) -> None:
+    """H1_SUM.daa under DO_365B_SUM.conf: DAIDALUS's gold output, every byte.
+
+    Its volumes are widened by the sensor uncertainty the file states
+    (uavoid.conflict.sum): the times to them are 0.5 to 1 s earlier than the
+    plain volumes', and the corrective alert comes at 116 s.
+    """
+    out = tmp_path / "h1_sum.csv"
+    conf = CONFIGURATIONS / "DO_365B_SUM.conf"
+    path = DAIDALUS / "Scenarios" / "H1_SUM.daa"
+    assert main(["conflicts", str(path), "--config", str(conf), "--csv", str(out)]) == 0
+    assert out.read_bytes() == (DAIDALUS / "gold" / "DaidalusAlerting-sum.csv").read_bytes()
+
+
+def test_a_negative_standard_deviation_is_refused(tmp_path: Path, capsys) -> None:
+    lines = (DAIDALUS / "Scenarios" / "H1_SUM.daa").read_text().splitlines()
+    row = next(i for i, line in enumerate(lines) if line.startswith("Intruder_1"))
+    cells = lines[row].split(",")
+    cells[9] = "-0.04"  # s_EW_std
+    lines[row] = ",".join(cells)
+    bad = tmp_path / "bad.daa"
+    bad.write_text("\n".join(lines) + "\n")
+    conf = CONFIGURATIONS / "DO_365B_SUM.conf"
+    assert main(["conflicts", str(bad), "--config", str(conf)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{bad}:{row + 1}: s_EW_std = " in err
+    assert "must be >= 0" in err
+
+
 def test_replays_daidalus_h1_sum_vertical_quantities_too(capsys) -> None:
     # (its intruder climbs at up to 25 fpm: VMD 33, 14.25 or 0 ft; TCOA 316.8 s and less)
     assert main(["conflicts", str(DAIDALUS / "Scenarios" / "H1_SUM.daa"), "--csv", "-"]) == 0
@@ -216,8 +245,8 @@ def test_daidalus_configuration_files(tmp_path: Path, capsys) -> None:
     assert main(["conflicts", str(H1), "--config", str(conf), "--m-of-n", "1,1", "--csv", "-"]) == 0
     raw = [r[4] for r in _split(capsys.readouterr().out)[2:]]
     assert raw.index("2") == [r[4] for r in gold].index("2") - 1  # (a record sooner)
-    # SUM, TCAS, a cylinder: one line naming the key
-    for name in ("DO_365B_SUM", "TCAS3D", "CD3D"):
+    # TCAS, a cylinder: one line naming the key
+    for name in ("TCAS3D", "CD3D"):
         assert main(["conflicts", str(H1), "--config", str(CONFIGURATIONS / f"{name}.conf")]) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "_load_core_detection_det_1 = " in err

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -13,6 +14,7 @@ from uavoid.conflict.do365 import (
     AlertingLogic,
     WcvVolume,
 )
+from uavoid.conflict.sum import SumParameters
 from uavoid.errors import InputError
 from uavoid.io.daa_config import read_daidalus_config
 from uavoid.units import FT, NMI
@@ -44,11 +46,23 @@ def test_buffered_configurations(name: str) -> None:
     assert config.ownship_centric and config.corrective_level == 2
 
 
+@pytest.mark.parametrize(("name", "alerters"), [("DO_365A_SUM", 2), ("DO_365B_SUM", 3)])
+def test_sum_configurations(name: str, alerters: int) -> None:
+    config = read_daidalus_config(CONFIGURATIONS / f"{name}.conf")
+    assert len(config.alerters) == alerters
+    assert all(v.sum for a in config.alerters for v in a.volumes)
+    assert config.alerters[0].name == "DWC_Phase_I_SUM"
+    assert config.alerters[0].alerting_times == (50.0, 50.0, 25.0)
+    # (the volumes are DWC_Phase_I's, but for SUM's widening)
+    plain = tuple(replace(v, sum=False) for v in config.alerters[0].volumes)
+    assert plain == DWC_PHASE_I.volumes
+    assert config.sum_parameters == SumParameters()  # (DO_365B_SUM's z-scores)
+    assert config.sum_parameters.h_vel_z_distance == 5.0 * NMI
+
+
 @pytest.mark.parametrize(
     ("name", "key"),
     [
-        ("DO_365A_SUM", "DWC_Phase_I_SUM_load_core_detection_det_1"),
-        ("DO_365B_SUM", "DWC_Phase_I_SUM_load_core_detection_det_1"),
         ("CD3D", "CD3D_load_core_detection_det_1"),
         ("TCAS3D", "TCASII_load_core_detection_det_1"),
     ],
@@ -60,7 +74,7 @@ def test_other_detectors_are_refused_naming_the_key(name: str, key: str) -> None
     assert err.value.field == key and err.value.source == str(path)
     lines = path.read_text().splitlines()
     assert lines[err.value.line - 1].startswith(f"{key} = ")
-    assert "only gov.nasa.larcfm.ACCoRD.WCV_TAUMOD volumes" in str(err.value)
+    assert "only WCV_TAUMOD and WCV_TAUMOD_SUM volumes" in str(err.value)
 
 
 def _edited(tmp_path: Path, **changes: str | None) -> Path:
@@ -95,6 +109,8 @@ def _edited(tmp_path: Path, **changes: str | None) -> Path:
         ({"DWC_Phase_I_alert_1_alerting_time": "nan [s]"}, "DWC_Phase_I_alert_1_alerting_time"),
         ({"alerters": "DWC_Phase_I,,DWC_Non_Coop"}, "alerters"),
         ({"alerters": "DWC_Phase_III"}, "DWC_Phase_III"),
+        ({"h_pos_z_score": "-1.5"}, "h_pos_z_score"),
+        ({"h_vel_z_distance": "5.0 [s]"}, "h_vel_z_distance"),
     ],
 )
 def test_bad_entries_name_their_key(tmp_path: Path, changes, field: str) -> None:

@@ -25,6 +25,7 @@ import argparse
 import math
 import sys
 from collections.abc import Iterable, Sequence
+from dataclasses import astuple
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -42,6 +43,7 @@ from uavoid.conflict.do365 import (
     vertical_metrics,
     volume_alerts,
 )
+from uavoid.conflict.sum import pair_errors
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
 from uavoid.io.daa_config import read_daidalus_config
@@ -50,8 +52,10 @@ from uavoid.units import FPM, FT, KT, NMI, parse_quantity
 
 __all__ = [
     "COLUMNS",
+    "STD_COLUMNS",
     "conflict_rows",
     "file_alerters",
+    "file_errors",
     "format_number",
     "record_alerts",
     "register",
@@ -147,7 +151,46 @@ def record_alerts(
     """
     pair = enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
     times = enc.time[enc.step[traffic]]
-    return volume_alerts(rel_pos, rel_vel, times, config, alerter=alerter, pair=pair)
+    sum_volumes = any(v.sum for a in config.alerters for v in a.volumes)
+    errors = file_errors(enc, own, traffic, rel_pos, config) if sum_volumes else None
+    return volume_alerts(rel_pos, rel_vel, times, config, alerter=alerter, errors=errors, pair=pair)
+
+
+STD_COLUMNS = (
+    "s_EW_std", "s_NS_std", "s_EN_std", "sz_std", "v_EW_std", "v_NS_std", "v_EN_std", "vz_std",
+)  # fmt: skip
+"""DAIDALUS's columns of an aircraft's sensor uncertainty, in SUMData's order."""
+
+
+def file_errors(
+    enc: Any, own: np.ndarray, traffic: np.ndarray, rel_pos: np.ndarray, config: DaidalusConfig
+) -> np.ndarray | None:
+    """Each row's pair errors (k, 4) from the file's uncertainty columns, None without any.
+
+    :func:`uavoid.conflict.sum.pair_errors` of the ownship's and the traffic
+    aircraft's standard deviations (a column the file lacks is 0).
+    """
+    if not any(name in enc.extras for name in STD_COLUMNS):
+        return None
+    columns = [enc.extras.get(name, np.zeros(enc.time.size)) for name in STD_COLUMNS]
+    for name, values in zip(STD_COLUMNS, columns, strict=True):
+        bad = np.flatnonzero(~(values >= 0.0))  # (NaN too)
+        if bad.size:
+            row = int(bad[0])
+            raise InputError(
+                "a standard deviation must be >= 0",
+                field=name,
+                value=float(values[row]),
+                source=enc.source,
+                line=int(enc.line[row]),
+            )
+    std = np.stack(columns, axis=-1)
+    range_h = np.hypot(rel_pos[:, 0], rel_pos[:, 1])
+    rows = [
+        astuple(pair_errors(tuple(std[o]), tuple(std[t]), r, config.sum_parameters))
+        for o, t, r in zip(own.tolist(), traffic.tolist(), range_h.tolist(), strict=True)
+    ]
+    return np.array(rows, dtype=float).reshape(-1, 4)
 
 
 def file_alerters(
@@ -386,8 +429,9 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--config",
         metavar="CONF",
-        help="a DAIDALUS configuration (.conf) whose alerters (WCV_TAUMOD volumes), "
-        "lookahead and alerting logic to apply (default: DO_365B_no_SUM's, built in)",
+        help="a DAIDALUS configuration (.conf) whose alerters (WCV_TAUMOD volumes, or "
+        "WCV_TAUMOD_SUM's, widened by the file's stated sensor uncertainty), lookahead "
+        "and alerting logic to apply (default: DO_365B_no_SUM's, built in)",
     )
     parser.add_argument(
         "--dmod",

@@ -32,7 +32,8 @@ altitude and vertical speed), checked the same way against ``H1_SUM.daa``
   -infinity for ``vz == 0``, so co-altitude level traffic prints none).
 
 and of its alerting: the time to each level's volume of alert
-(:func:`time_to_wcv`, a :class:`WcvVolume`), each traffic aircraft's
+(:func:`time_to_wcv`, a :class:`WcvVolume`; widened by the sensor uncertainty
+for DAIDALUS's SUM, :mod:`uavoid.conflict.sum`), each traffic aircraft's
 :class:`Alerter`, the alert level with DAIDALUS's M of N, hysteresis and
 persistence (:func:`alert_levels`, an :class:`AlertingLogic`), all of a
 :class:`DaidalusConfig` (:data:`DO_365B_NO_SUM`, or one read from DAIDALUS's
@@ -51,6 +52,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uavoid.conflict.cpa import _as_pairs, _scalar, closest_approach
+from uavoid.conflict.sum import SumErrors, SumParameters, time_to_wcv_sum
 from uavoid.errors import InputError
 from uavoid.scenario import MAX_LENGTH
 from uavoid.units import FT, NMI
@@ -61,6 +63,7 @@ __all__ = [
     "DMOD_PHASE_I",
     "DO_365B_NO_SUM",
     "DO_365_LOGIC",
+    "DO_365_SUM_PARAMETERS",
     "DWC_NON_COOP",
     "DWC_PHASE_I",
     "DWC_PHASE_II",
@@ -476,6 +479,15 @@ def time_to_wcv(
     thresholds = (("dthr", dthr), ("zthr", zthr), ("tthr", tthr), ("tcoa", tcoa))
     for field, value in (*thresholds, ("lookahead", lookahead)):
         _check_nonnegative(value, field, finite=field != "lookahead")
+    # (speeds of 1e-300 m/s divide to infinite times, as they should: no warning)
+    with np.errstate(over="ignore"):
+        return _time_to_wcv(s, v, dthr, zthr, tthr, tcoa, lookahead)
+
+
+def _time_to_wcv(
+    s: NDArray, v: NDArray, dthr: float, zthr: float, tthr: float, tcoa: float, lookahead: float
+) -> NDArray:
+    """:func:`time_to_wcv` of checked arrays."""
     s, v = np.broadcast_arrays(s, v)
     sx, sy, sz = s[..., 0], s[..., 1], s[..., 2]
     vx, vy, vz = v[..., 0], v[..., 1], v[..., 2]
@@ -776,17 +788,23 @@ class WcvVolume:
         Modified-tau threshold, s.
     tcoa : float
         Time-to-co-altitude threshold, s.
+    sum : bool
+        DAIDALUS's WCV_TAUMOD_SUM: the volume is widened by the pair's stated
+        sensor uncertainty (:mod:`uavoid.conflict.sum`).
     """
 
     dthr: float = DMOD_PHASE_I
     zthr: float = ZTHR_ALERTS[1]
     tthr: float = TTHR_PHASE_I
     tcoa: float = 0.0
+    sum: bool = False
 
     def __post_init__(self) -> None:
         for name in ("dthr", "zthr", "tthr", "tcoa"):
             value = getattr(self, name)
             object.__setattr__(self, name, float(_check_nonnegative(value, name, finite=True)))
+        if not isinstance(self.sum, bool):
+            raise InputError("expected True or False", field="sum", value=self.sum)
 
 
 @dataclass(frozen=True)
@@ -821,6 +839,9 @@ class Alerter:
         object.__setattr__(self, "volumes", volumes)
         object.__setattr__(self, "alerting_times", tuple(at.tolist()))
 
+
+DO_365_SUM_PARAMETERS = SumParameters()
+"""The z-scores of DAIDALUS's DO-365 configurations (used by their SUM volumes)."""
 
 DWC_PHASE_I = Alerter(
     "DWC_Phase_I",
@@ -866,6 +887,8 @@ class DaidalusConfig:
         ``corrective_region``); its DTHR is the DMOD of DAIDALUS's TAUMOD column.
     ownship_centric : bool
         DAIDALUS's ``ownship_centric_alerting``.
+    sum_parameters : SumParameters
+        The z-scores of the errors, for the volumes with ``sum``.
     """
 
     name: str = "DO_365B_no_SUM"
@@ -874,6 +897,7 @@ class DaidalusConfig:
     logic: AlertingLogic = DO_365_LOGIC
     corrective_level: int = 2
     ownship_centric: bool = False
+    sum_parameters: SumParameters = DO_365_SUM_PARAMETERS
 
     def __post_init__(self) -> None:
         alerters = tuple(self.alerters)
@@ -882,6 +906,10 @@ class DaidalusConfig:
         lookahead = float(_check_nonnegative(self.lookahead, "lookahead", finite=False))
         if not isinstance(self.logic, AlertingLogic):
             raise InputError("expected an AlertingLogic", field="logic", value=self.logic)
+        if not isinstance(self.sum_parameters, SumParameters):
+            raise InputError(
+                "expected a SumParameters", field="sum_parameters", value=self.sum_parameters
+            )
         level = self.corrective_level
         if not (isinstance(level, int) and 1 <= level <= len(alerters[0].volumes)):
             raise InputError(
@@ -956,6 +984,7 @@ def volume_alerts(
     config: DaidalusConfig = DO_365B_NO_SUM,
     *,
     alerter: ArrayLike = 1,
+    errors: ArrayLike | None = None,
     pair: ArrayLike | None = None,
 ) -> tuple[NDArray, NDArray[np.int64]]:
     """The times to the volumes of alert and the alert levels of records, as DAIDALUS.
@@ -974,6 +1003,11 @@ def volume_alerts(
         Default DAIDALUS's ``DO_365B_no_SUM``.
     alerter : array_like of int, shape () or (k,)
         Each record's alerter, 1-based into ``config.alerters``.
+    errors : array_like, shape (k, 4), optional
+        Each record's pair errors ``s_err, sz_err, v_err, vz_err`` (m, m, m/s,
+        m/s; :func:`uavoid.conflict.sum.pair_errors`), for the volumes with
+        ``sum``; without them (or where all four are 0) those are the plain
+        volumes.
     pair
         As :func:`alert_levels`.
 
@@ -1023,6 +1057,9 @@ def volume_alerts(
             field="alerter",
             value=int(which[bad][0]),
         )
+    err = np.zeros((k, 4)) if errors is None else np.asarray(errors, dtype=float)
+    if err.shape != (k, 4) or not (np.all(np.isfinite(err)) and np.all(err >= 0.0)):
+        raise InputError(f"expected finite errors >= 0 of shape ({k}, 4)", field="errors")
     to_volume = np.full((k, config.max_levels), np.nan)
     alerting_times = np.zeros((k, config.max_levels))  # (levels beyond: never entered)
     for index, one in enumerate(config.alerters, start=1):
@@ -1034,6 +1071,26 @@ def volume_alerts(
                 s[mine], v[mine], dthr=volume.dthr, zthr=volume.zthr, tthr=volume.tthr,
                 tcoa=volume.tcoa, lookahead=config.lookahead,
             )  # fmt: skip
+            if volume.sum:
+                _widen(to_volume[:, level], mine, s, v, err, volume, config.lookahead)
         alerting_times[mine, : len(one.alerting_times)] = one.alerting_times
     entered = np.where(np.isnan(to_volume), np.inf, to_volume)
     return to_volume, alert_levels(entered, times, alerting_times, config.logic, pair=pair)
+
+
+def _widen(
+    out: NDArray,
+    rows: NDArray[np.intp],
+    s: NDArray,
+    v: NDArray,
+    err: NDArray,
+    volume: WcvVolume,
+    lookahead: float,
+) -> None:
+    """The SUM volume's times (record by record) where a record states errors."""
+    for row in rows[np.any(err[rows] > 0.0, axis=1)].tolist():
+        out[row] = time_to_wcv_sum(
+            tuple((-s[row]).tolist()), tuple((-v[row]).tolist()),  # (own minus intruder)
+            dthr=volume.dthr, zthr=volume.zthr, tthr=volume.tthr, tcoa=volume.tcoa,
+            lookahead=lookahead, errors=SumErrors(*err[row].tolist()),
+        )  # fmt: skip

@@ -11,11 +11,15 @@ rest does not change it:
 - ``alerters``, and for each alerter ``A`` and level ``i`` from 1 while
   ``A_alert_i_region`` is given: ``A_alert_i_alerting_time``, the detector
   ``A_alert_i_detector = D``, which must be loaded as
-  ``A_load_core_detection_D = gov.nasa.larcfm.ACCoRD.WCV_TAUMOD``, and its
-  ``A_D_WCV_DTHR``, ``_ZTHR``, ``_TTHR`` and ``_TCOA``.
+  ``A_load_core_detection_D = gov.nasa.larcfm.ACCoRD.WCV_TAUMOD`` or
+  ``WCV_TAUMOD_SUM`` (the volume widened by the sensor uncertainty,
+  :mod:`uavoid.conflict.sum`), and its ``A_D_WCV_DTHR``, ``_ZTHR``, ``_TTHR``
+  and ``_TCOA``;
+- SUM's z-scores, ``h_pos_z_score``, ``h_vel_z_score_min``, ``h_vel_z_score_max``,
+  ``h_vel_z_distance``, ``v_pos_z_score`` and ``v_vel_z_score``
+  (:class:`uavoid.conflict.sum.SumParameters`).
 
-Refused, one error naming the key: another detector (``WCV_TAUMOD_SUM``, whose
-volumes SUM widens by the sensor uncertainty; ``CDCylinder``; TCAS's), DAIDALUS's
+Refused, one error naming the key: another detector (``CDCylinder``, TCAS's), DAIDALUS's
 terminal-area logic (``dta_logic`` other than 0), a missing key, a value or unit
 that does not parse. The bands parameters (and early alerting, which needs them)
 are read by DAIDALUS only for its guidance; uavoid ignores them.
@@ -27,6 +31,7 @@ import re
 from pathlib import Path
 
 from uavoid.conflict.do365 import Alerter, AlertingLogic, DaidalusConfig, WcvVolume
+from uavoid.conflict.sum import SumParameters
 from uavoid.errors import InputError, UnitError
 from uavoid.units import parse_quantity
 
@@ -37,7 +42,11 @@ REGIONS = ("NONE", "FAR", "MID", "NEAR")
 
 _LINE = re.compile(r"^\s*([^=\s#][^=]*?)\s*=\s*(.*?)\s*$")
 _VALUE = re.compile(r"^(.*?)\s*(?:\[([^\]]*)\])?$")
-_WCV_TAUMOD = "gov.nasa.larcfm.ACCoRD.WCV_TAUMOD"
+_DETECTORS = {
+    "gov.nasa.larcfm.ACCoRD.WCV_TAUMOD": False,
+    "gov.nasa.larcfm.ACCoRD.WCV_TAUMOD_SUM": True,
+}
+"""The detectors read, and whether each is SUM's."""
 
 
 def read_daidalus_config(path: str | Path) -> DaidalusConfig:
@@ -134,6 +143,18 @@ class _Reader:
             raise self._error(f"expected one of {', '.join(REGIONS)}", key)
         return REGIONS.index(value)
 
+    def sum_parameters(self) -> SumParameters:
+        """The z-scores of SUM's errors (DO_365B_SUM's where the file gives none)."""
+        default = SumParameters()
+        values = {}
+        for name in SumParameters.__dataclass_fields__:
+            if name in self.entries:
+                kind = "length" if name == "h_vel_z_distance" else "dimensionless"
+                values[name] = self.quantity(name, kind)
+            else:
+                values[name] = getattr(default, name)
+        return SumParameters(**values)
+
     def alerter(self, name: str, corrective: int) -> tuple[Alerter, int]:
         """The alerter and its corrective level (0 if none)."""
         volumes, times, regions = [], [], []
@@ -144,9 +165,10 @@ class _Reader:
             times.append(self.quantity(f"{prefix}_alerting_time", "time"))
             detector = self.text(f"{prefix}_detector")
             load = f"{name}_load_core_detection_{detector}"
-            if self.text(load) != _WCV_TAUMOD:
+            if self.text(load) not in _DETECTORS:
                 raise self._error(
-                    f"only {_WCV_TAUMOD} volumes are computed (not SUM's, a cylinder's or TCAS's)",
+                    "only WCV_TAUMOD and WCV_TAUMOD_SUM volumes are computed (not a "
+                    "cylinder's or TCAS's)",
                     load,
                 )
             det = f"{name}_{detector}_WCV"
@@ -156,6 +178,7 @@ class _Reader:
                     zthr=self.quantity(f"{det}_ZTHR", "length"),
                     tthr=self.quantity(f"{det}_TTHR", "time"),
                     tcoa=self.quantity(f"{det}_TCOA", "time"),
+                    sum=_DETECTORS[self.text(load)],
                 )
             )
             level += 1
@@ -191,4 +214,5 @@ class _Reader:
             logic=logic,
             corrective_level=alerters[0][1],
             ownship_centric=self.boolean("ownship_centric_alerting"),
+            sum_parameters=self.sum_parameters(),
         )
