@@ -1,5 +1,9 @@
 """Wall time of ``uavoid conflicts H1.daa`` (230 steps), in-process and as a subprocess.
 
+Also ``H1_SUM.daa`` (203 steps) in-process under ``DO_365B_SUM.conf`` and
+``DO_365B_no_SUM.conf``: the sensor-uncertainty volumes are computed record by
+record (uavoid.conflict.sum), the plain ones vectorised.
+
 Run: ``.venv/bin/python benchmarks/bench_conflicts_cli.py``. Needs ../shared/daidalus
 beside the repository.
 """
@@ -15,7 +19,9 @@ from pathlib import Path
 
 from uavoid.cli import main as uavoid_main
 
-H1 = Path(__file__).resolve().parents[2] / "shared" / "daidalus" / "Scenarios" / "H1.daa"
+DAIDALUS = Path(__file__).resolve().parents[2] / "shared" / "daidalus"
+H1 = DAIDALUS / "Scenarios" / "H1.daa"
+H1_SUM = DAIDALUS / "Scenarios" / "H1_SUM.daa"
 
 
 def _best(call, repeat: int) -> float:
@@ -30,9 +36,9 @@ def _best(call, repeat: int) -> float:
 def main() -> None:
     argv = ["conflicts", str(H1)]
 
-    def in_process() -> None:
+    def in_process(args: list[str] = argv) -> None:
         with contextlib.redirect_stdout(io.StringIO()):
-            status = uavoid_main(argv)
+            status = uavoid_main(args)
         if status != 0:
             raise SystemExit(f"uavoid conflicts failed with status {status}")
 
@@ -49,6 +55,17 @@ def main() -> None:
     print(f"  in-process   {_best(in_process, 20) * 1e3:8.1f} ms (best of 20)")
     print(f"  subprocess   {_best(as_subprocess, 5) * 1e3:8.1f} ms (best of 5)")
     print(f"  of which python + import numpy {_best(import_only, 5) * 1e3:8.1f} ms")
+    for conf in ("DO_365B_SUM", "DO_365B_no_SUM"):
+        args = [
+            "conflicts",
+            str(H1_SUM),
+            "--config",
+            str(DAIDALUS / "Configurations" / f"{conf}.conf"),
+        ]
+        in_process(args)
+        best = _best(lambda args=args: in_process(args), 10)
+        print(f"uavoid conflicts {H1_SUM.name} --config {conf}.conf")
+        print(f"  in-process   {best * 1e3:8.1f} ms (best of 10)")
 
 
 if __name__ == "__main__":
