@@ -47,7 +47,7 @@ from uavoid.conflict.sum import pair_errors
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
 from uavoid.io.daa_config import read_daidalus_config
-from uavoid.scenario import MAX_LENGTH
+from uavoid.scenario import MAX_LENGTH, MAX_SPEED
 from uavoid.units import FPM, FT, KT, NMI, parse_quantity
 
 __all__ = [
@@ -174,17 +174,18 @@ def file_errors(
         return None
     columns = [enc.extras.get(name, np.zeros(enc.time.size)) for name in STD_COLUMNS]
     for name, values in zip(STD_COLUMNS, columns, strict=True):
-        bad = np.flatnonzero(~(values >= 0.0))  # (NaN too)
+        top = MAX_SPEED if name.startswith("v") else MAX_LENGTH
+        bad = np.flatnonzero(~((values >= 0.0) & (values <= top)))  # (NaN too)
         if bad.size:
             row = int(bad[0])
             raise InputError(
-                "a standard deviation must be >= 0",
+                f"a standard deviation must be >= 0 and at most {top:.0e} (SI)",
                 field=name,
                 value=float(values[row]),
                 source=enc.source,
                 line=int(enc.line[row]),
             )
-    std = np.stack(columns, axis=-1)
+    std = np.stack(columns, axis=-1).tolist()
     range_h = np.hypot(rel_pos[:, 0], rel_pos[:, 1])
     rows = [
         astuple(pair_errors(tuple(std[o]), tuple(std[t]), r, config.sum_parameters))
