@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import astuple
 from pathlib import Path
 
 import numpy as np
@@ -74,12 +75,8 @@ def test_pair_errors_of_h1_sum() -> None:
     near = pair_errors((1.0, 1.0, 0.0, 1.0) * 2, (0.0,) * 8, 0.0, SumParameters())
     assert near.v_err == pytest.approx(1.0) and near.s_err == 1.5
     tiny = pair_errors((0.0,) * 7 + (1e-9,), (0.0,) * 8, 1e4, SumParameters())
-    assert astuple_of(tiny) == (MIN_ERROR, MIN_ERROR, MIN_ERROR, MIN_ERROR)
+    assert astuple(tiny) == (MIN_ERROR, MIN_ERROR, MIN_ERROR, MIN_ERROR)
     assert pair_errors((0.0,) * 8, (0.0,) * 8, 1e4, SumParameters()) == SumErrors(0, 0, 0, 0)
-
-
-def astuple_of(e: SumErrors) -> tuple[float, ...]:
-    return (e.s_err, e.sz_err, e.v_err, e.vz_err)
 
 
 coordinate = st.floats(-20000.0, 20000.0)

@@ -318,16 +318,21 @@ def _horizontal(
 ) -> tuple[float, float]:
     """The horizontal interval of the widened volume over [0, t_end], or _EMPTY."""
     sqv, reach = _dot(v, v), vol.dthr + s_err
-    slow = sqv <= v_err * v_err
-    # entry
-    if vol.horizontal_wcv(s, v) or _dot(s, s) <= reach * reach:
-        entry = 0.0
-    elif slow:
+    slow = sqv <= v_err * v_err  # (the velocity may be 0 within its error)
+    inside = _dot(s, s) <= reach * reach
+    if slow and not inside:
+        # the nearest position within the error, closing head-on at the fastest
+        # speed within it: entered at all, and when
         s_hat = _hat(s)
         near = _scale(s_hat, _norm(s) - s_err)
         at = _scale(s_hat, -(_norm(v) + v_err))
-        t_in, t_out = vol.horizontal_interval(t_end, near, at)
-        entry = t_end + 1.0 if t_out < t_in else t_in
+        head_in, head_out = vol.horizontal_interval(t_end, near, at)
+        head_on = not head_out < head_in
+    # entry
+    if vol.horizontal_wcv(s, v) or inside:
+        entry = 0.0
+    elif slow:
+        entry = head_in if head_on else t_end + 1.0
     else:
         p, w = _optimal_pair(s, v, s_err, v_err)
         if _dot(p, w) < 0.0:
@@ -337,14 +342,8 @@ def _horizontal(
         else:
             entry = t_end + 1.0
     # exit
-    if slow and _dot(s, s) <= reach * reach:
-        exit_ = t_end
-    elif slow:
-        s_hat = _hat(s)
-        near = _scale(s_hat, _norm(s) - s_err)
-        at = _scale(s_hat, -(_norm(v) + v_err))
-        t_in, t_out = vol.horizontal_interval(t_end, near, at)
-        exit_ = -1.0 if t_out < t_in else t_end
+    if slow:
+        exit_ = t_end if inside or head_on else -1.0
     else:
         root = _root(
             sqv - v_err * v_err, 2.0 * (_dot(s, v) - v_err * reach), _dot(s, s) - reach**2, 1
