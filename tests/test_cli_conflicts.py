@@ -61,6 +61,12 @@ def test_a_negative_standard_deviation_is_refused(tmp_path: Path, capsys) -> Non
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"{bad}:{row + 1}: s_EW_std = " in err
     assert "must be >= 0" in err
+    # (a negative s_EN_std is no error: it is the signed root of a covariance)
+    cells[9], cells[11] = "0.04", "-0.01"
+    lines[row] = ",".join(cells)
+    bad.write_text("\n".join(lines) + "\n")
+    assert main(["conflicts", str(bad), "--config", str(conf), "--csv", "-"]) == 0
+    capsys.readouterr()
     # (and one of 1e200 nmi: its square overflowed, with numpy's warnings)
     cells[9] = "1e200"
     lines[row] = ",".join(cells)

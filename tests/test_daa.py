@@ -10,7 +10,7 @@ import pytest
 
 from uavoid.conflict.do365 import horizontal_metrics
 from uavoid.errors import DaaFormatError, InputError
-from uavoid.io.daa import EARTH_RADIUS, parse_daa, read_daa
+from uavoid.io.daa import EARTH_RADIUS, parse_daa, read_daa, uncertainty
 from uavoid.units import DEG, FPM, FT, KT, NMI
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "shared" / "daidalus" / "Scenarios"
@@ -85,6 +85,27 @@ def test_sum_file_extra_columns() -> None:
     assert enc.extras["s_EW_std"][0] == pytest.approx(0.02024838012959 * NMI)  # [nmi] -> m
     assert enc.extras["v_EW_std"][0] == pytest.approx(0.00067494600432 * NMI)  # [nmi/s] -> m/s
     assert enc.units["v_EW_std"] == "[nmi/s]"
+
+
+def test_uncertainty_columns() -> None:
+    std = uncertainty(read_daa(SCENARIOS / "H1_SUM.daa"))
+    assert std is not None and std.shape == (433, 8)
+    assert std[0, 0] == pytest.approx(0.02024838012959 * NMI)
+    assert uncertainty(read_daa(SCENARIOS / "H1.daa")) is None
+    head = "NAME sx sy sz vx vy vz time S_EW_STD s_EN_std\n"
+    # (any case; a missing column is 0; the east-north one is a signed root)
+    enc = parse_daa(head + "own 0 0 0 1 0 0 0 10 -3\nx 9 9 0 0 1 0 0 20 -4\n")
+    std = uncertainty(enc)
+    assert std is not None
+    np.testing.assert_array_equal(std[:, :3], [[10.0, 0.0, -3.0], [20.0, 0.0, -4.0]])
+    for row, field, needle in (
+        ("x 9 9 0 0 1 0 0 -20 0", "S_EW_STD", "must be >= 0"),
+        ("x 9 9 0 0 1 0 0 nan 0", "S_EW_STD", "must be finite"),
+        ("x 9 9 0 0 1 0 0 20 -1e9", "s_EN_std", r"at most 1e\+08"),
+    ):
+        with pytest.raises(DaaFormatError, match=needle) as err:
+            uncertainty(parse_daa(head + "own 0 0 0 1 0 0 0 10 0\n" + row + "\n", source="u.xyz"))
+        assert (err.value.field, err.value.line) == (field, 3)
 
 
 def test_wind_file_velocities_are_ground_referenced() -> None:

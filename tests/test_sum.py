@@ -11,7 +11,7 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from uavoid.cli.conflicts import STD_COLUMNS, format_number
+from uavoid.cli.conflicts import format_number
 from uavoid.conflict.do365 import DMOD_PHASE_I, LOOKAHEAD, TTHR_PHASE_I, ZTHR_ALERTS, time_to_wcv
 from uavoid.conflict.sum import (
     MIN_ERROR,
@@ -22,7 +22,7 @@ from uavoid.conflict.sum import (
     time_to_wcv_sum,
 )
 from uavoid.errors import InputError
-from uavoid.io.daa import read_daa
+from uavoid.io.daa import read_daa, uncertainty
 
 DAIDALUS = Path(__file__).resolve().parents[2] / "shared" / "daidalus"
 
@@ -30,7 +30,8 @@ DAIDALUS = Path(__file__).resolve().parents[2] / "shared" / "daidalus"
 def _h1_sum() -> tuple[list[list[str]], list[SumErrors], np.ndarray, np.ndarray]:
     enc = read_daa(DAIDALUS / "Scenarios" / "H1_SUM.daa")
     own, traffic, rel_pos, rel_vel = enc.relative()
-    std = np.stack([enc.extras[name] for name in STD_COLUMNS], axis=-1)
+    std = uncertainty(enc)
+    assert std is not None
     errors = [
         pair_errors(tuple(std[o]), tuple(std[t]), math.hypot(*p[:2]), SumParameters())
         for o, t, p in zip(own, traffic, rel_pos, strict=True)

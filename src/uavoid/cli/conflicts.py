@@ -45,14 +45,13 @@ from uavoid.conflict.do365 import (
 )
 from uavoid.conflict.sum import pair_errors
 from uavoid.errors import InputError
-from uavoid.io.daa import read_daa
+from uavoid.io.daa import read_daa, uncertainty
 from uavoid.io.daa_config import read_daidalus_config
-from uavoid.scenario import MAX_LENGTH, MAX_SPEED
+from uavoid.scenario import MAX_LENGTH
 from uavoid.units import FPM, FT, KT, NMI, parse_quantity
 
 __all__ = [
     "COLUMNS",
-    "STD_COLUMNS",
     "conflict_rows",
     "file_alerters",
     "file_errors",
@@ -156,36 +155,18 @@ def record_alerts(
     return volume_alerts(rel_pos, rel_vel, times, config, alerter=alerter, errors=errors, pair=pair)
 
 
-STD_COLUMNS = (
-    "s_EW_std", "s_NS_std", "s_EN_std", "sz_std", "v_EW_std", "v_NS_std", "v_EN_std", "vz_std",
-)  # fmt: skip
-"""DAIDALUS's columns of an aircraft's sensor uncertainty, in SUMData's order."""
-
-
 def file_errors(
     enc: Any, own: np.ndarray, traffic: np.ndarray, rel_pos: np.ndarray, config: DaidalusConfig
 ) -> np.ndarray | None:
     """Each row's pair errors (k, 4) from the file's uncertainty columns, None without any.
 
     :func:`uavoid.conflict.sum.pair_errors` of the ownship's and the traffic
-    aircraft's standard deviations (a column the file lacks is 0).
+    aircraft's standard deviations (:func:`uavoid.io.daa.uncertainty`).
     """
-    if not any(name in enc.extras for name in STD_COLUMNS):
+    std_rows = uncertainty(enc)
+    if std_rows is None:
         return None
-    columns = [enc.extras.get(name, np.zeros(enc.time.size)) for name in STD_COLUMNS]
-    for name, values in zip(STD_COLUMNS, columns, strict=True):
-        top = MAX_SPEED if name.startswith("v") else MAX_LENGTH
-        bad = np.flatnonzero(~((values >= 0.0) & (values <= top)))  # (NaN too)
-        if bad.size:
-            row = int(bad[0])
-            raise InputError(
-                f"a standard deviation must be >= 0 and at most {top:.0e} (SI)",
-                field=name,
-                value=float(values[row]),
-                source=enc.source,
-                line=int(enc.line[row]),
-            )
-    std = np.stack(columns, axis=-1).tolist()
+    std = std_rows.tolist()
     range_h = np.hypot(rel_pos[:, 0], rel_pos[:, 1])
     rows = [
         astuple(pair_errors(tuple(std[o]), tuple(std[t]), r, config.sum_parameters))

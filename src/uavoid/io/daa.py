@@ -61,6 +61,7 @@ from uavoid.units import DIMENSIONS, unit_factor
 __all__ = [
     "DAA_SUFFIXES",
     "EARTH_RADIUS",
+    "UNCERTAINTY_COLUMNS",
     "VELOCITY_STEP",
     "DaaEncounter",
     "advance_projected",
@@ -68,6 +69,7 @@ __all__ = [
     "parse_daa",
     "project_orthographic",
     "read_daa",
+    "uncertainty",
 ]
 
 EARTH_RADIUS = 1852.0 * 60.0 * 180.0 / math.pi
@@ -76,6 +78,10 @@ VELOCITY_STEP = 10.0
 """Time step of DAIDALUS's projected-velocity difference, s."""
 DAA_SUFFIXES = (".daa", ".xyz")
 """File suffixes read as DAIDALUS encounter files where a scenario is asked for."""
+UNCERTAINTY_COLUMNS = (
+    "s_EW_std", "s_NS_std", "s_EN_std", "sz_std", "v_EW_std", "v_NS_std", "v_EN_std", "vz_std",
+)  # fmt: skip
+"""DAIDALUS's columns of an aircraft's sensor uncertainty, in its ``SUMData``'s order."""
 
 
 def is_daa_file(path: str | Path) -> bool:
@@ -645,3 +651,47 @@ def parse_daa(text: str, *, source: str | None = None) -> DaaEncounter:
         units=unit_text,
         parameters=parameters,
     )
+
+
+def uncertainty(enc: DaaEncounter) -> NDArray | None:
+    """Every row's sensor uncertainty (n, 8), SI, in :data:`UNCERTAINTY_COLUMNS` order.
+
+    The columns are matched in any case; one the file lacks is 0; None when it
+    has none of them. The ``*_EN_std`` are DAIDALUS's signed square roots of the
+    east-north covariance and may be negative; the others are standard deviations.
+
+    Raises
+    ------
+    DaaFormatError
+        Naming the column and the line, for a value that is not finite, a
+        standard deviation below 0, or one beyond :data:`uavoid.scenario.MAX_LENGTH`
+        m (:data:`uavoid.scenario.MAX_SPEED` m/s for a velocity's).
+    """
+    by_name = {key.lower(): key for key in enc.extras}
+    if not any(name.lower() in by_name for name in UNCERTAINTY_COLUMNS):
+        return None
+    columns = []
+    for name in UNCERTAINTY_COLUMNS:
+        key = by_name.get(name.lower())
+        if key is None:
+            columns.append(np.zeros(enc.n_rows))
+            continue
+        values = enc.extras[key]
+        what = "velocity" if name.startswith("v") else "position"
+        top = MAX_SPEED if what == "velocity" else MAX_LENGTH
+        for bad, problem in (
+            (~np.isfinite(values), "finite"),
+            (values < 0.0 if "_EN_" not in name else np.zeros(values.shape, bool), ">= 0"),
+            (np.abs(values) > top, f"at most {top:.0e} (SI)"),
+        ):
+            rows = np.flatnonzero(bad)
+            if rows.size:
+                raise DaaFormatError(
+                    f"a {what} uncertainty must be {problem}",
+                    field=key,
+                    value=float(values[rows[0]]),
+                    source=enc.source,
+                    line=int(enc.line[rows[0]]),
+                )
+        columns.append(values)
+    return np.stack(columns, axis=-1)

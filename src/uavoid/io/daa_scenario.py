@@ -79,6 +79,7 @@ from uavoid.io.daa import (
     advance_projected,
     project_orthographic,
     read_daa,
+    uncertainty,
 )
 from uavoid.motion import Straight, Track
 from uavoid.scenario import Intruder, Scenario
@@ -105,7 +106,6 @@ DAA_VERTICAL_THRESHOLD = 450.0 * FT
 DAA_NOISE_SIGNIFICANCE = 1e-3
 """The chi-square test's significance: a line is refused for an aircraft flying it
 once in a thousand files (see ``noise_significance`` of :func:`daa_scenario`)."""
-_SUM_COLUMNS = ("s_ew_std", "s_ns_std", "s_en_std")
 
 
 def _fixed_frame(enc: DaaEncounter, own0: int) -> tuple[NDArray, NDArray]:
@@ -139,23 +139,10 @@ def _stated_noise(enc: DaaEncounter) -> NDArray | None:
     absent), as DAIDALUS's ``SUMData`` reads them. None where the file has
     neither of the first two.
     """
-    cols = {k.lower(): (k, v) for k, v in enc.extras.items()}
-    if not {"s_ew_std", "s_ns_std"} <= set(cols):
+    std = uncertainty(enc)  # (checked: a bad value is an error of its column and line)
+    if std is None or not {"s_ew_std", "s_ns_std"} <= {key.lower() for key in enc.extras}:
         return None
-    for column in _SUM_COLUMNS:
-        if column not in cols:
-            continue
-        key, values = cols[column]
-        signed = column == "s_en_std"  # (a covariance's signed root may be negative)
-        bad = np.flatnonzero(~np.isfinite(values) | (~signed & (values < 0.0)))
-        if bad.size:
-            what = "finite" if signed else "finite and >= 0"
-            raise DaaFormatError(
-                f"a position uncertainty must be {what}", field=key, source=enc.source,
-                line=int(enc.line[bad[0]]),
-            )  # fmt: skip
-    ew, ns = cols["s_ew_std"][1], cols["s_ns_std"][1]
-    en = cols["s_en_std"][1] if "s_en_std" in cols else np.zeros_like(ew)
+    ew, ns, en = std[:, 0], std[:, 1], std[:, 2]
     c = np.sign(en) * en * en
     return np.stack([np.stack([ew * ew, c], -1), np.stack([c, ns * ns], -1)], -2)
 
