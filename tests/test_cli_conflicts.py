@@ -258,10 +258,43 @@ def test_daidalus_configuration_files(tmp_path: Path, capsys) -> None:
     assert main(["conflicts", str(H1), "--config", str(conf), "--m-of-n", "1,1", "--csv", "-"]) == 0
     raw = [r[4] for r in _split(capsys.readouterr().out)[2:]]
     assert raw.index("2") == [r[4] for r in gold].index("2") - 1  # (a record sooner)
-    # TCAS, a cylinder: one line naming the key
-    for name in ("TCAS3D", "CD3D"):
-        assert main(["conflicts", str(H1), "--config", str(CONFIGURATIONS / f"{name}.conf")]) == 2
-        err = capsys.readouterr().err
-        assert err.count("\n") == 1 and "_load_core_detection_det_1 = " in err
+    # TCAS: one line naming the key
+    assert main(["conflicts", str(H1), "--config", str(CONFIGURATIONS / "TCAS3D.conf")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "TCASII_load_core_detection_det_1 = " in err
     assert main(["conflicts", str(H1), "--config", str(tmp_path / "none.conf")]) == 2
     assert "cannot read" in capsys.readouterr().err
+
+
+def test_cd3d_configuration(capsys) -> None:
+    """DAIDALUS's CD3D.conf: one level (a 5 nmi, 1000 ft cylinder within 180 s), no TAUMOD."""
+    cd3d = str(CONFIGURATIONS / "CD3D.conf")
+    assert main(["conflicts", str(H1), "--config", cd3d, "--csv", "-"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    header = [cell.strip() for cell in lines[0].split(",")]
+    assert header[4:7] == ["Alert Level", "Time to Volume of Alert(1)", "Horizontal Separation"]
+    assert header[-1] == "Projected TCOA" and len(header) == 15
+    assert lines[1] == "[s],,,,, [s], [nmi], [ft], [knot], [fpm], [nmi], [ft], [s], [nmi], [s]"
+    # as DAIDALUS's, each row ends with ", " (its empty TAUMOD cell, without a header)
+    assert all(line.endswith(", ") for line in lines[2:])
+    rows = _split("\n".join(lines[2:]))
+    gold = _split(GOLD.read_text())[2:]
+    assert [r[6:15] for r in rows] == [g[8:17] for g in gold]  # (the same geometry)
+    for row in rows:
+        separation, level = float(row[6]), int(row[4])
+        to_volume = float(row[5].replace("infty", "inf"))
+        assert (to_volume == 0.0) == (separation < 5.0)  # (co-altitude: inside within 5 nmi)
+        assert level == (to_volume <= 180.0)  # (one level, no M of N)
+    assert rows[0][5] == "178.015365" and rows[-1][5] == "infty"  # (entered at 178 s; passed)
+    # the table leaves the empty cell out; the options apply to the cylinder
+    assert main(["conflicts", str(H1), "--config", cd3d]) == 0
+    table = capsys.readouterr().out.splitlines()
+    assert table[0].split()[-2:] == ["Projected", "TCOA"] and len(table) == len(lines)
+    assert main(["conflicts", str(H1), "--config", cd3d, "--dmod", "6nmi", "--csv", "-"]) == 0
+    wider = _split(capsys.readouterr().out)[2:]
+    assert float(wider[0][5]) < float(rows[0][5])
+    argv = ["conflicts", str(H1), "--config", cd3d, "--alerting-times", "100s", "--csv", "-"]
+    assert main(argv) == 0
+    assert int(_split(capsys.readouterr().out)[2][4]) == 0  # (178 s > 100 s)
+    assert main(["conflicts", str(H1), "--config", cd3d, "--alerting-times", "55s,55s,25s"]) == 2
+    assert "expected 1 time separated by commas" in capsys.readouterr().err

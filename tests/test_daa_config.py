@@ -11,7 +11,9 @@ from uavoid.conflict.do365 import (
     DO_365B_NO_SUM,
     DWC_PHASE_I,
     DWC_PHASE_II,
+    Alerter,
     AlertingLogic,
+    CylinderVolume,
     WcvVolume,
 )
 from uavoid.conflict.sum import SumParameters
@@ -60,27 +62,28 @@ def test_sum_configurations(name: str, alerters: int) -> None:
     assert config.sum_parameters.h_vel_z_distance == 5.0 * NMI
 
 
-@pytest.mark.parametrize(
-    ("name", "key"),
-    [
-        ("CD3D", "CD3D_load_core_detection_det_1"),
-        ("TCAS3D", "TCASII_load_core_detection_det_1"),
-    ],
-)
-def test_other_detectors_are_refused_naming_the_key(name: str, key: str) -> None:
-    path = CONFIGURATIONS / f"{name}.conf"
+def test_cd3d_is_a_cylinder() -> None:
+    config = read_daidalus_config(CONFIGURATIONS / "CD3D.conf")
+    cylinder = CylinderVolume(5.0 * NMI, 1000.0 * FT)
+    assert config.alerters == (Alerter("CD3D", (cylinder,), (180.0,)),)
+    assert config.logic == AlertingLogic(m_of_n=(0, 0), hysteresis_time=0.0, persistence_time=0.0)
+    assert config.corrective_level == 1 and config.ownship_centric and not config.has_taumod
+
+
+def test_tcas_is_refused_naming_the_key() -> None:
+    path, key = CONFIGURATIONS / "TCAS3D.conf", "TCASII_load_core_detection_det_1"
     with pytest.raises(InputError) as err:
         read_daidalus_config(path)
     assert err.value.field == key and err.value.source == str(path)
     lines = path.read_text().splitlines()
     assert lines[err.value.line - 1].startswith(f"{key} = ")
-    assert "only WCV_TAUMOD and WCV_TAUMOD_SUM volumes" in str(err.value)
+    assert "only WCV_TAUMOD, WCV_TAUMOD_SUM and CDCylinder volumes" in str(err.value)
 
 
-def _edited(tmp_path: Path, **changes: str | None) -> Path:
-    """DO_365B_no_SUM.conf with keys set (or removed, None), written to tmp_path."""
+def _edited(tmp_path: Path, base: str = "DO_365B_no_SUM", **changes: str | None) -> Path:
+    """A configuration (``base``.conf) with keys set (or removed, None), written to tmp_path."""
     lines = []
-    for line in (CONFIGURATIONS / "DO_365B_no_SUM.conf").read_text().splitlines():
+    for line in (CONFIGURATIONS / f"{base}.conf").read_text().splitlines():
         key = line.split(" = ")[0]
         if key in changes:
             if changes[key] is not None:
@@ -116,6 +119,20 @@ def _edited(tmp_path: Path, **changes: str | None) -> Path:
 def test_bad_entries_name_their_key(tmp_path: Path, changes, field: str) -> None:
     with pytest.raises(InputError) as err:
         read_daidalus_config(_edited(tmp_path, **changes))
+    assert err.value.field == field
+
+
+@pytest.mark.parametrize(
+    ("changes", "field"),
+    [
+        ({"CD3D_det_1_H": None}, "CD3D_det_1_H"),
+        ({"CD3D_det_1_D": "5.0 [s]"}, "CD3D_det_1_D"),
+        ({"CD3D_det_1_D": "-5.0 [nmi]"}, "CD3D_det_1_D"),
+    ],
+)
+def test_bad_cylinders_name_their_key(tmp_path: Path, changes, field: str) -> None:
+    with pytest.raises(InputError) as err:
+        read_daidalus_config(_edited(tmp_path, "CD3D", **changes))
     assert err.value.field == field
 
 

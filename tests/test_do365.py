@@ -25,6 +25,7 @@ from uavoid.conflict.do365 import (
     ZTHR_ALERTS,
     Alerter,
     AlertingLogic,
+    CylinderVolume,
     DaidalusConfig,
     WcvVolume,
     alert_levels,
@@ -36,13 +37,14 @@ from uavoid.conflict.do365 import (
     projected_hmd,
     relative_speed,
     taumod,
+    time_to_cylinder,
     time_to_wcv,
     vertical_metrics,
     volume_alerts,
 )
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
-from uavoid.units import KT, NMI
+from uavoid.units import FT, KT, NMI
 
 DAIDALUS = Path(__file__).resolve().parents[2] / "shared" / "daidalus"
 
@@ -236,6 +238,87 @@ def test_time_to_wcv_is_when_the_projected_pair_enters_the_volume(tcoa: float) -
     assert np.all(first[finite] <= t_in[finite] + 0.05 + 1e-9)
     with pytest.raises(InputError):
         time_to_wcv([0.0, 0.0], [1.0, 0.0], zthr=zthr)
+
+
+def test_time_to_cylinder_is_when_the_projected_pair_enters_it() -> None:
+    # random straight pairs: on a 0.05 s grid the first time projected strictly inside
+    # the cylinder (range < D, |sz| < H) is within a grid step after the time found,
+    # and no pair found never entering is inside at any grid time
+    rng = np.random.default_rng(11)
+    n = 400
+    s = np.concatenate([rng.uniform(-30000, 30000, (n, 2)), rng.uniform(-600, 600, (n, 1))], 1)
+    v_h = -s[:, :2] * rng.uniform(0.002, 0.02, (n, 1)) + rng.normal(0.0, 40.0, (n, 2))
+    v = np.concatenate([v_h, rng.uniform(-6, 6, (n, 1))], 1)
+    d, h, t_grid = 5000.0, 1000.0 * FT, np.arange(0.0, LOOKAHEAD + 1e-9, 0.05)
+    t_in = time_to_cylinder(s, v, d=d, h=h)
+    p = s[:, None, :] + v[:, None, :] * t_grid[None, :, None]
+    inside = (np.hypot(p[..., 0], p[..., 1]) < d) & (np.abs(p[..., 2]) < h)
+    first = np.where(inside.any(axis=1), t_grid[np.argmax(inside, axis=1)], np.inf)
+    finite = np.isfinite(t_in)
+    assert 50 < finite.sum() < n - 50  # (many enter, many do not)
+    np.testing.assert_array_equal(np.isfinite(first), finite)
+    assert np.all(first[finite] >= t_in[finite] - 1e-9)
+    assert np.all(first[finite] <= t_in[finite] + 0.05 + 1e-9)
+    # the same as the WCV volume with TTHR 0 and ZTHR H where neither only grazes
+    wcv = time_to_wcv(s, v, dthr=d, zthr=h, tthr=0.0)
+    np.testing.assert_allclose(t_in, wcv, rtol=0.0, atol=1e-9)
+
+
+def test_time_to_cylinder_edges() -> None:
+    def t(s, v, lookahead=LOOKAHEAD):
+        return float(time_to_cylinder(s, v, d=1000.0, h=100.0, lookahead=lookahead))
+
+    assert t([500.0, 0.0, 50.0], [0.0, 0.0, 0.0]) == 0.0  # inside, at rest
+    assert t([500.0, 0.0, 50.0], [300.0, 0.0, 0.0]) == 0.0  # inside, leaving
+    assert t([1000.0, 0.0, 0.0], [0.0, 0.0, 0.0]) == math.inf  # on the side: not inside
+    assert t([0.0, 0.0, 100.0], [0.0, 0.0, 0.0]) == math.inf  # on the top
+    assert t([5000.0, 1000.0, 0.0], [-100.0, 0.0, 0.0]) == math.inf  # grazing the side
+    assert t([5000.0, 999.0, 0.0], [-100.0, 0.0, 0.0]) == pytest.approx(50.0 - 0.447, abs=1e-3)
+    assert t([500.0, 0.0, 400.0], [0.0, 0.0, -10.0]) == pytest.approx(30.0)  # from above
+    assert t([500.0, 0.0, 400.0], [0.0, 0.0, -10.0], lookahead=29.0) == math.inf
+    assert t([-5000.0, 0.0, 0.0], [-100.0, 0.0, 0.0]) == math.inf  # diverging
+    assert t([1e5, 0.0, 0.0], [-500.0, 0.0, 0.0]) == math.inf  # at 198 s: after 180 s
+    assert t([1e5, 0.0, 0.0], [-500.0, 0.0, 0.0], lookahead=math.inf) == pytest.approx(198.0)
+    out = time_to_cylinder(np.zeros((2, 4, 3)), np.ones((4, 3)), d=1.0, h=1.0)
+    assert out.shape == (2, 4) and np.all(out == 0.0)
+    for kwargs, field in (({"d": -1.0, "h": 1.0}, "d"), ({"d": 1.0, "h": math.nan}, "h")):
+        with pytest.raises(InputError) as err:
+            time_to_cylinder([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], **kwargs)
+        assert err.value.field == field
+    with pytest.raises(InputError):
+        time_to_cylinder([0.0, 0.0, math.inf], [0.0, 0.0, 0.0], d=1.0, h=1.0)
+
+
+def test_a_cylinder_alerter() -> None:
+    # DAIDALUS's CD3D: one level, 5 nmi and 1000 ft within 180 s, no filter
+    cd3d = DaidalusConfig(
+        "CD3D",
+        (Alerter("CD3D", (CylinderVolume(),), (180.0,)),),
+        logic=AlertingLogic((0, 0), 0.0, 0.0),
+        corrective_level=1,
+    )
+    assert cd3d.max_levels == 1 and not cd3d.has_taumod and DO_365B_NO_SUM.has_taumod
+    assert cd3d.dmod == 5.0 * NMI and cd3d.corrective_volume.tthr == 0.0
+    x = np.array([5.0 * NMI + 100.0 * 179.0, 5.0 * NMI + 100.0 * 181.0, 4.0 * NMI])
+    rel_pos = np.stack([x, np.zeros(3), np.zeros(3)], axis=-1)
+    rel_vel = np.tile([-100.0, 0.0, 0.0], (3, 1))
+    to_volume, levels = volume_alerts(rel_pos, rel_vel, [0.0, 0.0, 0.0], cd3d, pair=[0, 1, 2])
+    np.testing.assert_allclose(to_volume[:, 0], [179.0, np.inf, 0.0])
+    assert levels.tolist() == [1, 0, 1]
+    # a cylinder is not widened by SUM's errors
+    errors = np.full((3, 4), 500.0)
+    assert np.array_equal(
+        volume_alerts(rel_pos, rel_vel, [0.0] * 3, cd3d, errors=errors, pair=[0, 1, 2])[0],
+        to_volume,
+    )
+    wider = cd3d.overridden(dthr=6.0 * NMI, tthr=20.0)
+    assert wider.alerters[0].volumes[0] == CylinderVolume(d=6.0 * NMI)
+    with pytest.raises(InputError) as err:
+        CylinderVolume(d=-1.0)
+    assert err.value.field == "d"
+    with pytest.raises(InputError) as err:
+        Alerter("x", ("cylinder",), (1.0,))  # type: ignore[arg-type]
+    assert err.value.field == "volumes"
 
 
 def test_alerting_defaults_match_do365b_configurations() -> None:

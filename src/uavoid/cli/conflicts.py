@@ -3,7 +3,7 @@
 Reads a ``.daa`` or ``.xyz`` file (:func:`uavoid.io.daa.read_daa`) and prints,
 for each time and traffic aircraft, DAIDALUS's alerter (the file's ``alerter``
 column, else 1) and alert level (:func:`uavoid.conflict.do365.alert_levels`),
-the times to its alerter's three volumes of alert
+the times to its alerter's volumes of alert
 (:func:`uavoid.conflict.do365.volume_alerts`; those of ``DO_365B_no_SUM.conf``,
 or of the DAIDALUS configuration ``--config`` names,
 :func:`uavoid.io.daa_config.read_daidalus_config`) and the ten geometric columns of its
@@ -12,8 +12,12 @@ distance, TCPA, DCPA, TCOA, TAUMOD), under DAIDALUS's own names, order and units
 (s, nmi, ft, knot, fpm) and with its number format (6 decimals, trailing zeros
 dropped), so that a CSV written here lines up with DAIDALUS's. TCOA and TAUMOD
 cells are empty where DAIDALUS leaves them so: negative or undefined (not
-closing, level, inside DMOD). ``--plot`` draws the horizontal ones and the alert
-levels (:func:`uavoid.plot.plot_conflicts`).
+closing, level, inside DMOD). As in DAIDALUS's output, there is one column of
+time to a volume for each alert level of the configuration's largest alerter
+(three in DO-365's, one in CD3D's), and the TAUMOD column only where alerter
+1's corrective volume is a WCV one (not CD3D's cylinder; each CSV row then ends
+with an empty cell, as DAIDALUS's rows end with ``", "``). ``--plot`` draws the
+horizontal ones and the alert levels (:func:`uavoid.plot.plot_conflicts`).
 
 Quantities on the command line may carry units ("0.66nmi", "180 s"); a bare
 number is SI. Each option replaces the configuration's value.
@@ -35,10 +39,9 @@ from uavoid.cli import output_path, write_output
 from uavoid.conflict.do365 import (
     DO_365B_NO_SUM,
     MAX_ALERTING_N,
-    ZTHR_ALERTS,
     AlertingLogic,
     DaidalusConfig,
-    WcvVolume,
+    Volume,
     horizontal_metrics,
     vertical_metrics,
     volume_alerts,
@@ -52,6 +55,7 @@ from uavoid.units import FPM, FT, KT, NMI, parse_quantity
 
 __all__ = [
     "COLUMNS",
+    "columns",
     "conflict_rows",
     "file_alerters",
     "file_errors",
@@ -62,15 +66,7 @@ __all__ = [
     "write_csv",
 ]
 
-COLUMNS: tuple[tuple[str, str], ...] = (
-    ("Time", "[s]"),
-    ("Ownship", ""),
-    ("Traffic", ""),
-    ("Alerter", ""),
-    ("Alert Level", ""),
-    ("Time to Volume of Alert(1)", "[s]"),
-    ("Time to Volume of Alert(2)", "[s]"),
-    ("Time to Volume of Alert(3)", "[s]"),
+_GEOMETRY: tuple[tuple[str, str], ...] = (
     ("Horizontal Separation", "[nmi]"),
     ("Vertical Separation", "[ft]"),
     ("Horizontal Closure Rate", "[knot]"),
@@ -80,9 +76,34 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("Projected TCPA", "[s]"),
     ("Projected DCPA", "[nmi]"),
     ("Projected TCOA", "[s]"),
-    ("Projected TAUMOD (WCV*)", "[s]"),
 )
-"""DAIDALUS's names and units of the columns written, in order."""
+
+
+def columns(config: DaidalusConfig = DO_365B_NO_SUM) -> tuple[tuple[str, str], ...]:
+    """DAIDALUS's names and units of the columns of its alerting output, in order.
+
+    One time to a volume for each alert level of the largest alerter; the
+    TAUMOD column where alerter 1's corrective volume is a WCV one.
+
+    Examples
+    --------
+    >>> from uavoid.conflict.do365 import Alerter, CylinderVolume, DaidalusConfig
+    >>> cd3d = DaidalusConfig("CD3D", (Alerter("CD3D", (CylinderVolume(),), (180.0,)),),
+    ...                       corrective_level=1)
+    >>> [name for name, _ in columns(cd3d)][4:6], len(columns()), len(columns(cd3d))
+    (['Alert Level', 'Time to Volume of Alert(1)'], 18, 15)
+    """
+    head = (("Time", "[s]"), ("Ownship", ""), ("Traffic", ""), ("Alerter", ""), ("Alert Level", ""))
+    levels = tuple(
+        (f"Time to Volume of Alert({level})", "[s]") for level in range(1, config.max_levels + 1)
+    )
+    tail = (("Projected TAUMOD (WCV*)", "[s]"),) if config.has_taumod else ()
+    return head + levels + _GEOMETRY + tail
+
+
+COLUMNS = columns()
+"""The columns written for DO_365B_no_SUM (and any configuration of three-level
+alerters with a WCV corrective volume): :func:`columns`."""
 
 
 def format_number(value: float) -> str:
@@ -115,8 +136,9 @@ class _Quantities(NamedTuple):
     horizontal: Any  # HorizontalMetrics
     vertical: Any  # VerticalMetrics
     alerter: np.ndarray  # (k,), 1-based
-    to_volume: np.ndarray  # (k, 3), s
+    to_volume: np.ndarray  # (k, levels), s
     levels: np.ndarray  # (k,)
+    config: DaidalusConfig
 
 
 def _metrics(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> _Quantities:
@@ -128,7 +150,7 @@ def _metrics(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> _Quan
     z = vertical_metrics(rel_pos[:, 2], rel_vel[:, 2], lookahead=lookahead)
     alerter = file_alerters(enc, own, traffic, config)
     alerts, levels = record_alerts(enc, own, traffic, rel_pos, rel_vel, config, alerter=alerter)
-    return _Quantities(enc, own, traffic, rel_pos[:, :2], m, z, alerter, alerts, levels)
+    return _Quantities(enc, own, traffic, rel_pos[:, :2], m, z, alerter, alerts, levels, config)
 
 
 def record_alerts(
@@ -217,7 +239,9 @@ def conflict_rows(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> 
     Returns
     -------
     list of list of str
-        One row per (time, traffic aircraft), the cells of :data:`COLUMNS`.
+        One row per (time, traffic aircraft), the cells of :func:`columns` of
+        ``config``; without its TAUMOD column each row ends with an empty cell
+        (DAIDALUS's rows then end with ``", "``).
     """
     return _rows(_metrics(path, config))
 
@@ -225,7 +249,8 @@ def conflict_rows(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> 
 def _rows(q: _Quantities) -> list[list[str]]:
     """:func:`conflict_rows` of the file's metrics (:func:`_metrics`)."""
     enc, own, traffic, m, z = q.enc, q.own, q.traffic, q.horizontal, q.vertical
-    taumod = np.where(m.taumod >= 0.0, m.taumod, np.nan)  # DAIDALUS prints none < 0
+    # DAIDALUS prints no TAUMOD < 0 (nor any without a WCV corrective volume)
+    taumod = np.where((m.taumod >= 0.0) & q.config.has_taumod, m.taumod, np.nan)
     tcoa = np.where(z.tcoa >= 0.0, z.tcoa, np.nan)  # (nor these)
     numbers = np.stack(
         [
@@ -254,22 +279,26 @@ def _rows(q: _Quantities) -> list[list[str]]:
     ]
 
 
-def write_csv(rows: Iterable[Sequence[str]], out: Any) -> None:
+def write_csv(
+    rows: Iterable[Sequence[str]], out: Any, names: Sequence[tuple[str, str]] = COLUMNS
+) -> None:
     """Write rows as DAIDALUS writes its CSV: a names row, a units row, then the data.
 
     The names row is ``" Time, Ownship, ..."``, the units row ``"[s],,, [nmi], ..."``
-    and cells are separated by ``", "``.
+    and cells are separated by ``", "``; ``names`` are the columns
+    (:func:`columns` of the configuration).
     """
-    out.write("".join(f" {name}," for name, _ in COLUMNS)[:-1] + "\n")
-    units = [COLUMNS[0][1]] + [f" {unit}" if unit else "" for _, unit in COLUMNS[1:]]
+    out.write("".join(f" {name}," for name, _ in names)[:-1] + "\n")
+    units = [names[0][1]] + [f" {unit}" if unit else "" for _, unit in names[1:]]
     out.write(",".join(units) + "\n")
     for row in rows:
         out.write(", ".join(row) + "\n")
 
 
-def _write_table(rows: list[list[str]], out: Any) -> None:
-    names = [name for name, _ in COLUMNS]
-    units = [unit for _, unit in COLUMNS]
+def _write_table(rows: list[list[str]], out: Any, header: Sequence[tuple[str, str]]) -> None:
+    names = [name for name, _ in header]
+    units = [unit for _, unit in header]
+    rows = [row[: len(names)] for row in rows]  # (without the empty cell of no TAUMOD)
     widths = [
         max(len(names[j]), len(units[j]), *(len(r[j]) for r in rows)) for j in range(len(names))
     ]
@@ -296,11 +325,21 @@ def _quantity(text: str, kind: str, option: str, top: float = math.inf) -> float
     return value
 
 
-def _alerting_times(text: str) -> tuple[float, ...]:
-    parts = text.split(",")
-    if len(parts) != len(ZTHR_ALERTS):
+def _alerting_times(text: str, config: DaidalusConfig) -> tuple[float, ...]:
+    counts = sorted({len(a.volumes) for a in config.alerters})
+    if len(counts) > 1:
         raise InputError(
-            f"expected {len(ZTHR_ALERTS)} times separated by commas, for alert levels 1 to 3",
+            f"the alerters of {config.name} have {counts[0]} to {counts[-1]} alert levels; "
+            "their alerting times cannot all be replaced by one list",
+            field="--alerting-times",
+            value=text,
+        )
+    parts = text.split(",")
+    if len(parts) != counts[0]:
+        raise InputError(
+            f"expected {counts[0]} time{'s' if counts[0] != 1 else ''} separated by commas, "
+            f"one per alert level of "
+            f"{config.name}'s alerters",
             field="--alerting-times",
             value=text,
         )
@@ -320,12 +359,6 @@ def _m_of_n(text: str) -> tuple[int, int]:
 def _config(args: argparse.Namespace) -> DaidalusConfig:
     """The configuration of ``--config`` (default DO_365B_no_SUM's), the options over it."""
     config = DO_365B_NO_SUM if args.config is None else read_daidalus_config(args.config)
-    if any(len(a.volumes) != len(ZTHR_ALERTS) for a in config.alerters):
-        raise InputError(
-            f"expected alerters of {len(ZTHR_ALERTS)} alert levels (the columns written)",
-            field="--config",
-            value=args.config,
-        )
     logic = config.logic
     logic = AlertingLogic(
         m_of_n=logic.m_of_n if args.m_of_n is None else _m_of_n(args.m_of_n),
@@ -345,7 +378,7 @@ def _config(args: argparse.Namespace) -> DaidalusConfig:
         tthr=None if args.tthr is None else _quantity(args.tthr, "time", "--tthr", 1e6),
         alerting_times=None
         if args.alerting_times is None
-        else _alerting_times(args.alerting_times),
+        else _alerting_times(args.alerting_times, config),
         lookahead=None
         if args.lookahead is None
         else _quantity(args.lookahead, "time", "--lookahead"),
@@ -364,22 +397,23 @@ def run(args: argparse.Namespace) -> int:
     rows = _rows(metrics)
     if args.plot:
         _plot(metrics, args.file, config.corrective_volume, args.plot)
+    header = columns(config)
     if args.csv is None:
-        _write_table(rows, sys.stdout)
+        _write_table(rows, sys.stdout, header)
     elif args.csv == "-":
-        write_csv(rows, sys.stdout)
+        write_csv(rows, sys.stdout, header)
     else:
 
         def to_file(path: Path) -> None:
             with open(path, "w", encoding="utf-8", newline="\n") as out:
-                write_csv(rows, out)
+                write_csv(rows, out, header)
 
         write_output(args.csv, "--csv", to_file)
         print(f"wrote {len(rows)} rows to {args.csv}")
     return 0
 
 
-def _plot(q: _Quantities, path: str, volume: WcvVolume, out: str) -> None:
+def _plot(q: _Quantities, path: str, volume: Volume, out: str) -> None:
     from uavoid.plot import plot_conflicts, save_figure
 
     enc, traffic = q.enc, q.traffic
@@ -411,14 +445,16 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--config",
         metavar="CONF",
-        help="a DAIDALUS configuration (.conf) whose alerters (WCV_TAUMOD volumes, or "
-        "WCV_TAUMOD_SUM's, widened by the file's stated sensor uncertainty), lookahead "
-        "and alerting logic to apply (default: DO_365B_no_SUM's, built in)",
+        help="a DAIDALUS configuration (.conf) whose alerters (WCV_TAUMOD volumes, "
+        "WCV_TAUMOD_SUM's, widened by the file's stated sensor uncertainty, or CD3D "
+        "cylinders), lookahead and alerting logic to apply (default: DO_365B_no_SUM's, "
+        "built in)",
     )
     parser.add_argument(
         "--dmod",
-        help="distance threshold DTHR of every volume and DMOD of TAUMOD, with a unit "
-        "(default: the configuration's, 0.66nmi for DWC_Phase_I; bare number: m)",
+        help="distance threshold DTHR of every volume (a cylinder's D) and DMOD of "
+        "TAUMOD, with a unit (default: the configuration's, 0.66nmi for DWC_Phase_I; "
+        "bare number: m)",
     )
     parser.add_argument(
         "--lookahead",
@@ -439,14 +475,15 @@ def register(subparsers: Any) -> None:
     )
     parser.add_argument(
         "--tthr",
-        help="TAUMOD threshold TTHR of every volume, for the times to them and the "
+        help="TAUMOD threshold TTHR of every WCV volume, for the times to them and the "
         "violations --plot shades (default: the configuration's, 35s for DWC_Phase_I; "
         "bare number: s)",
     )
     parser.add_argument(
         "--alerting-times",
-        metavar="T1,T2,T3",
-        help="alerting times of alert levels 1, 2 and 3 of every alerter: a level is raised "
+        metavar="T1,T2,...",
+        help="alerting times of alert levels 1, 2, ... of every alerter (three in "
+        "DO-365's): a level is raised "
         "when its volume is entered within its time (default: the configuration's, "
         "55s,55s,25s for DWC_Phase_I; bare numbers: s)",
     )

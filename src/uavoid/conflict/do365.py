@@ -74,9 +74,11 @@ __all__ = [
     "ZTHR_ALERTS",
     "Alerter",
     "AlertingLogic",
+    "CylinderVolume",
     "DaidalusConfig",
     "HorizontalMetrics",
     "VerticalMetrics",
+    "Volume",
     "WcvVolume",
     "alert_levels",
     "horizontal_closure_rate",
@@ -87,6 +89,7 @@ __all__ = [
     "projected_hmd",
     "relative_speed",
     "taumod",
+    "time_to_cylinder",
     "time_to_wcv",
     "vertical_metrics",
     "volume_alerts",
@@ -527,6 +530,94 @@ def _time_to_wcv(
     return _scalar(np.where(ok, start, np.inf))
 
 
+def time_to_cylinder(
+    rel_pos: ArrayLike,
+    rel_vel: ArrayLike,
+    *,
+    d: float,
+    h: float,
+    lookahead: float = LOOKAHEAD,
+) -> NDArray:
+    """Time to a cylinder's violation, projected straight: DAIDALUS's CD3D detector.
+
+    The cylinder is violated while ``|s_h(t)| < d`` and ``|sz(t)| < h`` (strictly,
+    as DAIDALUS's ``CD3D.LoS``), so a projection that only grazes its side, top
+    or bottom never enters it. The time is that of entering it (0 inside), or
+    ``inf`` if it is not entered before the lookahead ends.
+
+    DAIDALUS's ``CD3D.detection`` gives the same interval. Its comparisons of
+    the two velocities, of the vertical speeds and of the range with ``d`` are
+    to 13 significant digits (its ``almost_equals``), these are exact: the
+    results differ only where one of those sits within a rounding of equality.
+    Its alerting output prints the time-in of that interval clipped to the
+    lookahead (``lookahead + 1`` where there is no conflict, the lookahead where
+    the cylinder is entered after it); this returns ``inf`` for both, as
+    DAIDALUS's own ``timeToCorrectiveVolume`` does.
+
+    Parameters
+    ----------
+    rel_pos, rel_vel : array_like, shape (..., 3)
+        Intruder minus ownship position (m) and velocity (m/s), east, north, up.
+    d, h : float
+        Horizontal and vertical thresholds, m.
+    lookahead : float
+        s.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        s.
+
+    Examples
+    --------
+    Head-on at 100 m/s from 10 km, 300 m above: the 1 km circle is entered at
+    90 s. Descending at 2.5 m/s, the aircraft are within 100 m vertically from
+    80 s to 160 s, so the cylinder is entered at 90 s; descending at 5 m/s, from
+    40 s to 80 s only, so it is never entered.
+
+    >>> s = [10000.0, 0.0, 300.0]
+    >>> [float(time_to_cylinder(s, [-100.0, 0.0, -vz], d=1000.0, h=100.0)) for vz in (2.5, 5.0)]
+    [90.0, inf]
+    """
+    s = np.asarray(rel_pos, dtype=float)
+    v = np.asarray(rel_vel, dtype=float)
+    if s.shape[-1:] != (3,) or v.shape[-1:] != (3,):
+        raise InputError(f"expected shape (..., 3), got {s.shape} and {v.shape}", field="rel_pos")
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
+        raise InputError("must be finite", field="rel_pos")
+    for field, value in (("d", d), ("h", h), ("lookahead", lookahead)):
+        _check_nonnegative(value, field, finite=field != "lookahead")
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _time_to_cylinder(s, v, float(d), float(h), float(lookahead))
+
+
+def _time_to_cylinder(s: NDArray, v: NDArray, d: float, h: float, lookahead: float) -> NDArray:
+    """:func:`time_to_cylinder` of checked arrays."""
+    s, v = np.broadcast_arrays(s, v)
+    sx, sy, sz = s[..., 0], s[..., 1], s[..., 2]
+    vx, vy, vz = v[..., 0], v[..., 1], v[..., 2]
+    ss, sv, vv = sx * sx + sy * sy, sx * vx + sy * vy, vx * vx + vy * vy
+    # horizontally the open interval of |s + v t| < d: the roots of vv t^2 + 2 sv t +
+    # ss - d^2, when its discriminant (DAIDALUS's Delta, a quarter of it) is > 0
+    moving = vv > 0.0
+    disc = sv * sv - vv * (ss - d * d)
+    root = np.sqrt(np.where(disc > 0.0, disc, np.nan))
+    safe_vv = np.where(moving, vv, 1.0)
+    inside = ss < d * d
+    h_in = np.where(moving, (-sv - root) / safe_vv, np.where(inside, -np.inf, np.nan))
+    h_out = np.where(moving, (-sv + root) / safe_vv, np.where(inside, np.inf, np.nan))
+    # vertically the open interval of |sz + vz t| < h
+    still = vz == 0.0
+    safe_vz = np.where(still, 1.0, vz)
+    za, zb = (-h - sz) / safe_vz, (h - sz) / safe_vz
+    level = np.abs(sz) < h
+    z_in = np.where(still, np.where(level, -np.inf, np.nan), np.minimum(za, zb))
+    z_out = np.where(still, np.where(level, np.inf, np.nan), np.maximum(za, zb))
+    start = np.maximum(np.maximum(h_in, z_in), 0.0)
+    end = np.minimum(np.minimum(h_out, z_out), lookahead)
+    return _scalar(np.where(start < end, start, np.inf))
+
+
 @dataclass(frozen=True)
 class AlertingLogic:
     """DAIDALUS's alerting hysteresis: how each pair's raw alert levels are filtered.
@@ -808,6 +899,51 @@ class WcvVolume:
 
 
 @dataclass(frozen=True)
+class CylinderVolume:
+    """DAIDALUS's CD3D volume (ACCoRD's ``CDCylinder``): a cylinder about the ownship, SI.
+
+    Violated while the horizontal distance is less than ``d`` and the vertical
+    one less than ``h`` (:func:`time_to_cylinder`), whatever the closure: no
+    modified tau, no time to co-altitude. Sensor uncertainty does not widen it
+    (DAIDALUS's cylinder ignores the errors SUM passes it).
+
+    Attributes
+    ----------
+    d : float
+        Horizontal distance threshold (the cylinder's radius), m.
+    h : float
+        Vertical threshold (its half-height), m.
+    """
+
+    d: float = 5.0 * NMI
+    h: float = 1000.0 * FT
+
+    def __post_init__(self) -> None:
+        for name in ("d", "h"):
+            value = getattr(self, name)
+            object.__setattr__(self, name, float(_check_nonnegative(value, name, finite=True)))
+
+    @property
+    def dthr(self) -> float:
+        """m: ``d``, the horizontal threshold under a WCV volume's name."""
+        return self.d
+
+    @property
+    def tthr(self) -> float:
+        """s: 0, a cylinder has no modified-tau threshold."""
+        return 0.0
+
+    @property
+    def sum(self) -> bool:
+        """False: a cylinder is not widened by the sensor uncertainty."""
+        return False
+
+
+Volume = WcvVolume | CylinderVolume
+"""A volume of alert of one level: DAIDALUS's WCV_TAUMOD (or _SUM), or its CD3D cylinder."""
+
+
+@dataclass(frozen=True)
 class Alerter:
     """A DAIDALUS alerter: the volume and the alerting time of each alert level.
 
@@ -815,20 +951,24 @@ class Alerter:
     ----------
     name : str
         As in DAIDALUS's configuration (``DWC_Phase_I``).
-    volumes : tuple of WcvVolume
+    volumes : tuple of WcvVolume or CylinderVolume
         Of levels 1, 2, ... (1 preventive, 2 corrective, 3 warning in DO-365).
     alerting_times : tuple of float
         s, one per level: a level is raised when its volume is entered within it.
     """
 
     name: str
-    volumes: tuple[WcvVolume, ...]
+    volumes: tuple[Volume, ...]
     alerting_times: tuple[float, ...]
 
     def __post_init__(self) -> None:
         volumes = tuple(self.volumes)
-        if not volumes or not all(isinstance(v, WcvVolume) for v in volumes):
-            raise InputError("expected one WcvVolume or more", field="volumes", value=self.volumes)
+        if not volumes or not all(isinstance(v, WcvVolume | CylinderVolume) for v in volumes):
+            raise InputError(
+                "expected one WcvVolume or CylinderVolume or more",
+                field="volumes",
+                value=self.volumes,
+            )
         at = _check_nonnegative(self.alerting_times, "alerting_times", finite=True)
         if at.shape != (len(volumes),):
             raise InputError(
@@ -926,14 +1066,23 @@ class DaidalusConfig:
         return max(len(a.volumes) for a in self.alerters)
 
     @property
-    def corrective_volume(self) -> WcvVolume:
+    def corrective_volume(self) -> Volume:
         """Alerter 1's corrective level's volume."""
         return self.alerters[0].volumes[self.corrective_level - 1]
 
     @property
     def dmod(self) -> float:
-        """m: the corrective volume's DTHR, the DMOD of DAIDALUS's TAUMOD column."""
+        """m: the corrective volume's DTHR, the DMOD of DAIDALUS's TAUMOD column.
+
+        A cylinder's ``d`` where the corrective volume is one (DAIDALUS then
+        prints no TAUMOD column, :attr:`has_taumod`).
+        """
         return self.corrective_volume.dthr
+
+    @property
+    def has_taumod(self) -> bool:
+        """Whether DAIDALUS's alerting output has its TAUMOD column: a WCV corrective volume."""
+        return isinstance(self.corrective_volume, WcvVolume)
 
     def overridden(
         self,
@@ -945,6 +1094,8 @@ class DaidalusConfig:
         logic: AlertingLogic | None = None,
     ) -> DaidalusConfig:
         """The configuration with the values given replaced in every alerter and level.
+
+        ``dthr`` is also a cylinder's ``d``; a cylinder has no ``tthr`` to replace.
 
         Examples
         --------
@@ -959,6 +1110,8 @@ class DaidalusConfig:
                     dthr=v.dthr if dthr is None else dthr,
                     tthr=v.tthr if tthr is None else tthr,
                 )
+                if isinstance(v, WcvVolume)
+                else replace(v, d=v.d if dthr is None else dthr)
                 for v in alerter.volumes
             )
             times = alerter.alerting_times if alerting_times is None else tuple(alerting_times)
@@ -989,9 +1142,10 @@ def volume_alerts(
 ) -> tuple[NDArray, NDArray[np.int64]]:
     """The times to the volumes of alert and the alert levels of records, as DAIDALUS.
 
-    For each record, :func:`time_to_wcv` for each level's volume of its alerter
-    (over the configuration's lookahead), then :func:`alert_levels` with that
-    alerter's alerting times and the configuration's logic.
+    For each record, :func:`time_to_wcv` (or :func:`time_to_cylinder`) for each
+    level's volume of its alerter (over the configuration's lookahead), then
+    :func:`alert_levels` with that alerter's alerting times and the
+    configuration's logic.
 
     Parameters
     ----------
@@ -1067,6 +1221,11 @@ def volume_alerts(
         if mine.size == 0:
             continue
         for level, volume in enumerate(one.volumes):
+            if isinstance(volume, CylinderVolume):
+                to_volume[mine, level] = time_to_cylinder(
+                    s[mine], v[mine], d=volume.d, h=volume.h, lookahead=config.lookahead
+                )
+                continue
             to_volume[mine, level] = time_to_wcv(
                 s[mine], v[mine], dthr=volume.dthr, zthr=volume.zthr, tthr=volume.tthr,
                 tcoa=volume.tcoa, lookahead=config.lookahead,

@@ -13,13 +13,15 @@ rest does not change it:
   ``A_alert_i_detector = D``, which must be loaded as
   ``A_load_core_detection_D = gov.nasa.larcfm.ACCoRD.WCV_TAUMOD`` or
   ``WCV_TAUMOD_SUM`` (the volume widened by the sensor uncertainty,
-  :mod:`uavoid.conflict.sum`), and its ``A_D_WCV_DTHR``, ``_ZTHR``, ``_TTHR``
-  and ``_TCOA``;
+  :mod:`uavoid.conflict.sum`), with its ``A_D_WCV_DTHR``, ``_ZTHR``, ``_TTHR``
+  and ``_TCOA``, or as ``gov.nasa.larcfm.ACCoRD.CDCylinder`` (DAIDALUS's CD3D,
+  :class:`uavoid.conflict.do365.CylinderVolume`), with its ``A_D_D`` and
+  ``A_D_H``;
 - SUM's z-scores, ``h_pos_z_score``, ``h_vel_z_score_min``, ``h_vel_z_score_max``,
   ``h_vel_z_distance``, ``v_pos_z_score`` and ``v_vel_z_score``
   (:class:`uavoid.conflict.sum.SumParameters`).
 
-Refused, one error naming the key: another detector (``CDCylinder``, TCAS's), DAIDALUS's
+Refused, one error naming the key: another detector (TCAS's), DAIDALUS's
 terminal-area logic (``dta_logic`` other than 0), a missing key, a value or unit
 that does not parse. The bands parameters (and early alerting, which needs them)
 are read by DAIDALUS only for its guidance; uavoid ignores them.
@@ -30,7 +32,14 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from uavoid.conflict.do365 import Alerter, AlertingLogic, DaidalusConfig, WcvVolume
+from uavoid.conflict.do365 import (
+    Alerter,
+    AlertingLogic,
+    CylinderVolume,
+    DaidalusConfig,
+    Volume,
+    WcvVolume,
+)
 from uavoid.conflict.sum import SumParameters
 from uavoid.errors import InputError, UnitError
 from uavoid.units import parse_quantity
@@ -42,11 +51,12 @@ REGIONS = ("NONE", "FAR", "MID", "NEAR")
 
 _LINE = re.compile(r"^\s*([^=\s#][^=]*?)\s*=\s*(.*?)\s*$")
 _VALUE = re.compile(r"^(.*?)\s*(?:\[([^\]]*)\])?$")
-_DETECTORS = {
+_WCV = {
     "gov.nasa.larcfm.ACCoRD.WCV_TAUMOD": False,
     "gov.nasa.larcfm.ACCoRD.WCV_TAUMOD_SUM": True,
 }
-"""The detectors read, and whether each is SUM's."""
+"""The well-clear detectors read, and whether each is SUM's."""
+_CYLINDER = "gov.nasa.larcfm.ACCoRD.CDCylinder"
 
 
 def read_daidalus_config(path: str | Path) -> DaidalusConfig:
@@ -163,29 +173,35 @@ class _Reader:
             prefix = f"{name}_alert_{level}"
             regions.append(self.region(f"{prefix}_region"))
             times.append(self.quantity(f"{prefix}_alerting_time", "time"))
-            detector = self.text(f"{prefix}_detector")
-            load = f"{name}_load_core_detection_{detector}"
-            if self.text(load) not in _DETECTORS:
-                raise self._error(
-                    "only WCV_TAUMOD and WCV_TAUMOD_SUM volumes are computed (not a "
-                    "cylinder's or TCAS's)",
-                    load,
-                )
-            det = f"{name}_{detector}_WCV"
-            volumes.append(
-                WcvVolume(
-                    dthr=self.quantity(f"{det}_DTHR", "length"),
-                    zthr=self.quantity(f"{det}_ZTHR", "length"),
-                    tthr=self.quantity(f"{det}_TTHR", "time"),
-                    tcoa=self.quantity(f"{det}_TCOA", "time"),
-                    sum=_DETECTORS[self.text(load)],
-                )
-            )
+            volumes.append(self.volume(name, self.text(f"{prefix}_detector")))
             level += 1
         if not volumes:
             raise InputError("no alert level (no _alert_1_region)", field=name, source=self.source)
         levels = [i for i, r in enumerate(regions, start=1) if r >= corrective]
         return Alerter(name, tuple(volumes), tuple(times)), (levels[0] if levels else 0)
+
+    def volume(self, alerter: str, detector: str) -> Volume:
+        """The volume of an alerter's detector, from its class and thresholds."""
+        load = f"{alerter}_load_core_detection_{detector}"
+        kind = self.text(load)
+        if kind == _CYLINDER:
+            det = f"{alerter}_{detector}"
+            return CylinderVolume(
+                d=self.quantity(f"{det}_D", "length"), h=self.quantity(f"{det}_H", "length")
+            )
+        if kind not in _WCV:
+            raise self._error(
+                "only WCV_TAUMOD, WCV_TAUMOD_SUM and CDCylinder volumes are computed (not TCAS's)",
+                load,
+            )
+        det = f"{alerter}_{detector}_WCV"
+        return WcvVolume(
+            dthr=self.quantity(f"{det}_DTHR", "length"),
+            zthr=self.quantity(f"{det}_ZTHR", "length"),
+            tthr=self.quantity(f"{det}_TTHR", "time"),
+            tcoa=self.quantity(f"{det}_TCOA", "time"),
+            sum=_WCV[kind],
+        )
 
     def config(self) -> DaidalusConfig:
         if self.integer("dta_logic") != 0:
