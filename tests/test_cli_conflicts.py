@@ -258,10 +258,6 @@ def test_daidalus_configuration_files(tmp_path: Path, capsys) -> None:
     assert main(["conflicts", str(H1), "--config", str(conf), "--m-of-n", "1,1", "--csv", "-"]) == 0
     raw = [r[4] for r in _split(capsys.readouterr().out)[2:]]
     assert raw.index("2") == [r[4] for r in gold].index("2") - 1  # (a record sooner)
-    # TCAS: one line naming the key
-    assert main(["conflicts", str(H1), "--config", str(CONFIGURATIONS / "TCAS3D.conf")]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "TCASII_load_core_detection_det_1 = " in err
     assert main(["conflicts", str(H1), "--config", str(tmp_path / "none.conf")]) == 2
     assert "cannot read" in capsys.readouterr().err
 
@@ -298,3 +294,37 @@ def test_cd3d_configuration(capsys) -> None:
     assert int(_split(capsys.readouterr().out)[2][4]) == 0  # (178 s > 100 s)
     assert main(["conflicts", str(H1), "--config", cd3d, "--alerting-times", "55s,55s,25s"]) == 2
     assert "expected 1 time separated by commas" in capsys.readouterr().err
+
+
+def test_tcas3d_configuration(tmp_path: Path, capsys) -> None:
+    """DAIDALUS's TCAS3D.conf: TCAS II's TA (1) and RA (2) at 17000 ft (SL 6), now or not."""
+    tcas = str(CONFIGURATIONS / "TCAS3D.conf")
+    assert main(["conflicts", str(H1), "--config", tcas, "--csv", "-"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    header = [cell.strip() for cell in lines[0].split(",")]
+    assert header[5:8] == [
+        "Time to Volume of Alert(1)", "Time to Volume of Alert(2)", "Horizontal Separation",
+    ]  # fmt: skip
+    assert header[-1] == "Projected TCOA" and all(line.endswith(", ") for line in lines[2:])
+    rows = _split("\n".join(lines[2:]))
+    levels = [int(r[4]) for r in rows]
+    # alerting times 0: the level is the highest whose thresholds are met now
+    for row, level in zip(rows, levels, strict=True):
+        now = [float(cell.replace("infty", "inf")) == 0.0 for cell in row[5:7]]
+        assert level == (2 if now[1] else 1 if now[0] else 0)
+    times = [float(r[0]) for r in rows]
+    # a TA once the modified tau is 45 s (DMOD 1 nmi), an RA at 30 s (0.8 nmi; HMD 0.8 nmi,
+    # the encounter passes at 0.14 nmi), both until the range leaves DMOD after 200 s
+    assert [times[levels.index(x)] for x in (1, 2)] == [155.0, 170.0]
+    assert times[len(levels) - levels[::-1].index(2) - 1] == 203.0
+    assert times[len(levels) - levels[::-1].index(1) - 1] == 204.0
+    assert float(rows[times.index(155.0)][6]) == pytest.approx(14.818, abs=1e-3)  # RA at 169.8 s
+    figure = tmp_path / "tcas.png"  # (its levels named "level 1", "level 2")
+    assert main(["conflicts", str(H1), "--config", tcas, "--plot", str(figure)]) == 0
+    assert figure.stat().st_size > 10_000
+    capsys.readouterr()
+    # TCAS's thresholds are tables: --dmod and --tthr cannot replace them
+    for option in ("--dmod", "--tthr"):
+        assert main(["conflicts", str(H1), "--config", tcas, option, "1"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and f"{option} = '1'" in err

@@ -17,6 +17,7 @@ from uavoid.conflict.do365 import (
     WcvVolume,
 )
 from uavoid.conflict.sum import SumParameters
+from uavoid.conflict.tcas import TCAS_II_RA, TCAS_II_TA, TcasVolume
 from uavoid.errors import InputError
 from uavoid.io.daa_config import read_daidalus_config
 from uavoid.units import FT, NMI
@@ -70,14 +71,27 @@ def test_cd3d_is_a_cylinder() -> None:
     assert config.corrective_level == 1 and config.ownship_centric and not config.has_taumod
 
 
-def test_tcas_is_refused_naming_the_key() -> None:
-    path, key = CONFIGURATIONS / "TCAS3D.conf", "TCASII_load_core_detection_det_1"
+def test_tcas3d_is_tcas_ii_ta_and_ra() -> None:
+    config = read_daidalus_config(CONFIGURATIONS / "TCAS3D.conf")
+    (alerter,) = config.alerters
+    assert alerter.name == "TCASII" and alerter.alerting_times == (0.0, 0.0)
+    assert config.lookahead == 60.0 and config.corrective_level == 2 and not config.has_taumod
+    for got, want in zip(alerter.volumes, (TCAS_II_TA, TCAS_II_RA), strict=True):
+        assert isinstance(got, TcasVolume) and got.hmd_filter == want.hmd_filter
+        for name in ("levels", "tau", "tcoa", "dmod", "zthr", "hmd"):
+            # (the file's TA HMDs are 0.3 nmi and so on written in ft, to 10 digits)
+            assert getattr(got, name) == pytest.approx(getattr(want, name), rel=1e-12, abs=1e-9)
+
+
+def test_other_detectors_are_refused_naming_the_key(tmp_path: Path) -> None:
+    key = "DWC_Phase_I_load_core_detection_det_1"
+    path = _edited(tmp_path, **{key: "gov.nasa.larcfm.ACCoRD.WCV_TEP"})
     with pytest.raises(InputError) as err:
         read_daidalus_config(path)
     assert err.value.field == key and err.value.source == str(path)
     lines = path.read_text().splitlines()
     assert lines[err.value.line - 1].startswith(f"{key} = ")
-    assert "only WCV_TAUMOD, WCV_TAUMOD_SUM and CDCylinder volumes" in str(err.value)
+    assert "only WCV_TAUMOD, WCV_TAUMOD_SUM, CDCylinder and TCAS3D volumes" in str(err.value)
 
 
 def _edited(tmp_path: Path, base: str = "DO_365B_no_SUM", **changes: str | None) -> Path:
@@ -133,6 +147,21 @@ def test_bad_entries_name_their_key(tmp_path: Path, changes, field: str) -> None
 def test_bad_cylinders_name_their_key(tmp_path: Path, changes, field: str) -> None:
     with pytest.raises(InputError) as err:
         read_daidalus_config(_edited(tmp_path, "CD3D", **changes))
+    assert err.value.field == field
+
+
+@pytest.mark.parametrize(
+    ("changes", "field"),
+    [
+        ({"TCASII_det_2_TCAS_HMD_8": None}, "TCASII_det_2_TCAS_HMD_8"),
+        ({"TCASII_det_1_TCAS_TAU_3": "25 [ft]"}, "TCASII_det_1_TCAS_TAU_3"),
+        ({"TCASII_det_1_TCAS_HMDFilter": "yes"}, "TCASII_det_1_TCAS_HMDFilter"),
+        ({"TCASII_det_1_TCAS_level_3": "500 [ft]"}, "TCASII_det_1_TCAS_level_1"),
+    ],
+)
+def test_bad_tcas_tables_name_their_key(tmp_path: Path, changes, field: str) -> None:
+    with pytest.raises(InputError) as err:
+        read_daidalus_config(_edited(tmp_path, "TCAS3D", **changes))
     assert err.value.field == field
 
 

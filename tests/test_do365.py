@@ -311,8 +311,11 @@ def test_a_cylinder_alerter() -> None:
         volume_alerts(rel_pos, rel_vel, [0.0] * 3, cd3d, errors=errors, pair=[0, 1, 2])[0],
         to_volume,
     )
-    wider = cd3d.overridden(dthr=6.0 * NMI, tthr=20.0)
+    wider = cd3d.overridden(dthr=6.0 * NMI)
     assert wider.alerters[0].volumes[0] == CylinderVolume(d=6.0 * NMI)
+    with pytest.raises(InputError) as err:  # (a cylinder has no TTHR to replace)
+        cd3d.overridden(tthr=20.0)
+    assert err.value.field == "tthr"
     with pytest.raises(InputError) as err:
         CylinderVolume(d=-1.0)
     assert err.value.field == "d"

@@ -14,9 +14,10 @@ dropped), so that a CSV written here lines up with DAIDALUS's. TCOA and TAUMOD
 cells are empty where DAIDALUS leaves them so: negative or undefined (not
 closing, level, inside DMOD). As in DAIDALUS's output, there is one column of
 time to a volume for each alert level of the configuration's largest alerter
-(three in DO-365's, one in CD3D's), and the TAUMOD column only where alerter
-1's corrective volume is a WCV one (not CD3D's cylinder; each CSV row then ends
-with an empty cell, as DAIDALUS's rows end with ``", "``). ``--plot`` draws the
+(three in DO-365's, one in CD3D's, two in TCAS3D's), and the TAUMOD column
+only where alerter 1's corrective volume is a WCV one (not CD3D's cylinder or
+TCAS3D's table; each CSV row then ends with an empty cell, as DAIDALUS's rows
+end with ``", "``). ``--plot`` draws the
 horizontal ones and the alert levels (:func:`uavoid.plot.plot_conflicts`).
 
 Quantities on the command line may carry units ("0.66nmi", "180 s"); a bare
@@ -41,7 +42,7 @@ from uavoid.conflict.do365 import (
     MAX_ALERTING_N,
     AlertingLogic,
     DaidalusConfig,
-    Volume,
+    WcvVolume,
     horizontal_metrics,
     vertical_metrics,
     volume_alerts,
@@ -174,7 +175,10 @@ def record_alerts(
     times = enc.time[enc.step[traffic]]
     sum_volumes = any(v.sum for a in config.alerters for v in a.volumes)
     errors = file_errors(enc, own, traffic, rel_pos, config) if sum_volumes else None
-    return volume_alerts(rel_pos, rel_vel, times, config, alerter=alerter, errors=errors, pair=pair)
+    ownship = np.stack([enc.position[own, 2], enc.velocity[own, 2]], axis=-1)  # (for TCAS)
+    return volume_alerts(
+        rel_pos, rel_vel, times, config, alerter=alerter, errors=errors, ownship=ownship, pair=pair
+    )
 
 
 def file_errors(
@@ -373,17 +377,25 @@ def _config(args: argparse.Namespace) -> DaidalusConfig:
             else _quantity(args.persistence_time, "time", "--persistence-time")
         ),
     )
-    return config.overridden(
-        dthr=None if args.dmod is None else _quantity(args.dmod, "length", "--dmod", MAX_LENGTH),
-        tthr=None if args.tthr is None else _quantity(args.tthr, "time", "--tthr", 1e6),
-        alerting_times=None
-        if args.alerting_times is None
-        else _alerting_times(args.alerting_times, config),
-        lookahead=None
-        if args.lookahead is None
-        else _quantity(args.lookahead, "time", "--lookahead"),
-        logic=logic,
-    )
+    try:
+        return config.overridden(
+            dthr=None
+            if args.dmod is None
+            else _quantity(args.dmod, "length", "--dmod", MAX_LENGTH),
+            tthr=None if args.tthr is None else _quantity(args.tthr, "time", "--tthr", 1e6),
+            alerting_times=None
+            if args.alerting_times is None
+            else _alerting_times(args.alerting_times, config),
+            lookahead=None
+            if args.lookahead is None
+            else _quantity(args.lookahead, "time", "--lookahead"),
+            logic=logic,
+        )
+    except InputError as exc:
+        option = {"dthr": "--dmod", "tthr": "--tthr"}.get(exc.field or "")
+        if option is None:
+            raise
+        raise InputError(exc.message, field=option, value=getattr(args, option[2:])) from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -396,7 +408,7 @@ def run(args: argparse.Namespace) -> int:
     metrics = _metrics(args.file, config)
     rows = _rows(metrics)
     if args.plot:
-        _plot(metrics, args.file, config.corrective_volume, args.plot)
+        _plot(metrics, args.file, config, args.plot)
     header = columns(config)
     if args.csv is None:
         _write_table(rows, sys.stdout, header)
@@ -413,14 +425,20 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _plot(q: _Quantities, path: str, volume: Volume, out: str) -> None:
+def _plot(q: _Quantities, path: str, config: DaidalusConfig, out: str) -> None:
     from uavoid.plot import plot_conflicts, save_figure
 
-    enc, traffic = q.enc, q.traffic
+    enc, traffic, volume = q.enc, q.traffic, config.corrective_volume
+    do365 = config.max_levels == 3 and all(
+        isinstance(v, WcvVolume) for a in config.alerters for v in a.volumes
+    )
+    names = None if do365 else ("none", *(f"level {i}" for i in range(1, config.max_levels + 1)))
     fig = plot_conflicts(
         enc.time[enc.step[traffic]], enc.aircraft[traffic], q.rel_pos, q.horizontal,
         names=enc.names, dthr=volume.dthr, tthr=volume.tthr, alert_levels=q.levels,
-        title=f"{Path(path).name}: DO-365 horizontal quantities and DAIDALUS alert levels",
+        **({} if names is None else {"level_names": names}),
+        title=f"{Path(path).name}: DO-365 horizontal quantities and DAIDALUS alert levels "
+        f"({config.name})",
     )  # fmt: skip
     save_figure(fig, out)
 
@@ -446,9 +464,9 @@ def register(subparsers: Any) -> None:
         "--config",
         metavar="CONF",
         help="a DAIDALUS configuration (.conf) whose alerters (WCV_TAUMOD volumes, "
-        "WCV_TAUMOD_SUM's, widened by the file's stated sensor uncertainty, or CD3D "
-        "cylinders), lookahead and alerting logic to apply (default: DO_365B_no_SUM's, "
-        "built in)",
+        "WCV_TAUMOD_SUM's, widened by the file's stated sensor uncertainty, CD3D "
+        "cylinders or TCAS3D's TCAS II tables), lookahead and alerting logic to apply "
+        "(default: DO_365B_no_SUM's, built in)",
     )
     parser.add_argument(
         "--dmod",

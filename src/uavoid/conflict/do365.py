@@ -33,7 +33,9 @@ altitude and vertical speed), checked the same way against ``H1_SUM.daa``
 
 and of its alerting: the time to each level's volume of alert
 (:func:`time_to_wcv`, a :class:`WcvVolume`; widened by the sensor uncertainty
-for DAIDALUS's SUM, :mod:`uavoid.conflict.sum`), each traffic aircraft's
+for DAIDALUS's SUM, :mod:`uavoid.conflict.sum`; or :func:`time_to_cylinder`, a
+:class:`CylinderVolume`, DAIDALUS's CD3D; or TCAS II's tables,
+:mod:`uavoid.conflict.tcas`), each traffic aircraft's
 :class:`Alerter`, the alert level with DAIDALUS's M of N, hysteresis and
 persistence (:func:`alert_levels`, an :class:`AlertingLogic`), all of a
 :class:`DaidalusConfig` (:data:`DO_365B_NO_SUM`, or one read from DAIDALUS's
@@ -53,6 +55,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from uavoid.conflict.cpa import _as_pairs, _scalar, closest_approach
 from uavoid.conflict.sum import SumErrors, SumParameters, time_to_wcv_sum
+from uavoid.conflict.tcas import TcasVolume, time_to_tcas
 from uavoid.errors import InputError
 from uavoid.scenario import MAX_LENGTH
 from uavoid.units import FT, NMI
@@ -939,8 +942,9 @@ class CylinderVolume:
         return False
 
 
-Volume = WcvVolume | CylinderVolume
-"""A volume of alert of one level: DAIDALUS's WCV_TAUMOD (or _SUM), or its CD3D cylinder."""
+Volume = WcvVolume | CylinderVolume | TcasVolume
+"""A volume of alert of one level: DAIDALUS's WCV_TAUMOD (or _SUM), its CD3D cylinder,
+or a TCAS II table (:class:`uavoid.conflict.tcas.TcasVolume`)."""
 
 
 @dataclass(frozen=True)
@@ -951,7 +955,7 @@ class Alerter:
     ----------
     name : str
         As in DAIDALUS's configuration (``DWC_Phase_I``).
-    volumes : tuple of WcvVolume or CylinderVolume
+    volumes : tuple of WcvVolume, CylinderVolume or TcasVolume
         Of levels 1, 2, ... (1 preventive, 2 corrective, 3 warning in DO-365).
     alerting_times : tuple of float
         s, one per level: a level is raised when its volume is entered within it.
@@ -963,9 +967,9 @@ class Alerter:
 
     def __post_init__(self) -> None:
         volumes = tuple(self.volumes)
-        if not volumes or not all(isinstance(v, WcvVolume | CylinderVolume) for v in volumes):
+        if not volumes or not all(isinstance(v, Volume) for v in volumes):
             raise InputError(
-                "expected one WcvVolume or CylinderVolume or more",
+                "expected one WcvVolume, CylinderVolume or TcasVolume or more",
                 field="volumes",
                 value=self.volumes,
             )
@@ -1095,13 +1099,28 @@ class DaidalusConfig:
     ) -> DaidalusConfig:
         """The configuration with the values given replaced in every alerter and level.
 
-        ``dthr`` is also a cylinder's ``d``; a cylinder has no ``tthr`` to replace.
+        ``dthr`` is also a cylinder's ``d``. An error names ``tthr`` where a
+        volume is not a WCV one (a cylinder has none, a TCAS table one per
+        sensitivity level) and ``dthr`` where one is a TCAS table.
 
         Examples
         --------
         >>> DO_365B_NO_SUM.overridden(dthr=500.0).alerters[2].volumes[0].dthr
         500.0
         """
+        kinds = {type(v) for a in self.alerters for v in a.volumes}
+        if tthr is not None and kinds != {WcvVolume}:
+            raise InputError(
+                f"{self.name} has volumes without one TTHR (a cylinder, a TCAS table)",
+                field="tthr",
+                value=tthr,
+            )
+        if dthr is not None and TcasVolume in kinds:
+            raise InputError(
+                f"{self.name}'s TCAS tables have a DMOD per sensitivity level, not one DTHR",
+                field="dthr",
+                value=dthr,
+            )
         alerters = []
         for alerter in self.alerters:
             volumes = tuple(
@@ -1112,6 +1131,8 @@ class DaidalusConfig:
                 )
                 if isinstance(v, WcvVolume)
                 else replace(v, d=v.d if dthr is None else dthr)
+                if isinstance(v, CylinderVolume)
+                else v
                 for v in alerter.volumes
             )
             times = alerter.alerting_times if alerting_times is None else tuple(alerting_times)
@@ -1138,12 +1159,14 @@ def volume_alerts(
     *,
     alerter: ArrayLike = 1,
     errors: ArrayLike | None = None,
+    ownship: ArrayLike | None = None,
     pair: ArrayLike | None = None,
 ) -> tuple[NDArray, NDArray[np.int64]]:
     """The times to the volumes of alert and the alert levels of records, as DAIDALUS.
 
-    For each record, :func:`time_to_wcv` (or :func:`time_to_cylinder`) for each
-    level's volume of its alerter (over the configuration's lookahead), then
+    For each record, :func:`time_to_wcv` (or :func:`time_to_cylinder`,
+    :func:`uavoid.conflict.tcas.time_to_tcas`) for each level's volume of its
+    alerter (over the configuration's lookahead), then
     :func:`alert_levels` with that alerter's alerting times and the
     configuration's logic.
 
@@ -1162,6 +1185,9 @@ def volume_alerts(
         m/s; :func:`uavoid.conflict.sum.pair_errors`), for the volumes with
         ``sum``; without them (or where all four are 0) those are the plain
         volumes.
+    ownship : array_like, shape (k, 2), optional
+        Each record's ownship altitude (m) and vertical speed (m/s), which pick
+        a TCAS table's sensitivity levels; needed only with one.
     pair
         As :func:`alert_levels`.
 
@@ -1214,6 +1240,14 @@ def volume_alerts(
     err = np.zeros((k, 4)) if errors is None else np.asarray(errors, dtype=float)
     if err.shape != (k, 4) or not (np.all(np.isfinite(err)) and np.all(err >= 0.0)):
         raise InputError(f"expected finite errors >= 0 of shape ({k}, 4)", field="errors")
+    tcas = any(isinstance(v, TcasVolume) for a in config.alerters for v in a.volumes)
+    own = None if ownship is None else np.asarray(ownship, dtype=float)
+    if tcas and (own is None or own.shape != (k, 2) or not np.all(np.isfinite(own))):
+        raise InputError(
+            f"expected the ownship's finite altitudes and vertical speeds, shape ({k}, 2), "
+            f"for {config.name}'s TCAS tables",
+            field="ownship",
+        )
     to_volume = np.full((k, config.max_levels), np.nan)
     alerting_times = np.zeros((k, config.max_levels))  # (levels beyond: never entered)
     for index, one in enumerate(config.alerters, start=1):
@@ -1225,6 +1259,13 @@ def volume_alerts(
                 to_volume[mine, level] = time_to_cylinder(
                     s[mine], v[mine], d=volume.d, h=volume.h, lookahead=config.lookahead
                 )
+                continue
+            if isinstance(volume, TcasVolume):
+                assert own is not None  # (checked above)
+                to_volume[mine, level] = time_to_tcas(
+                    s[mine], v[mine], own[mine, 0], own[mine, 1], volume,
+                    lookahead=config.lookahead,
+                )  # fmt: skip
                 continue
             to_volume[mine, level] = time_to_wcv(
                 s[mine], v[mine], dthr=volume.dthr, zthr=volume.zthr, tthr=volume.tthr,

@@ -14,14 +14,17 @@ rest does not change it:
   ``A_load_core_detection_D = gov.nasa.larcfm.ACCoRD.WCV_TAUMOD`` or
   ``WCV_TAUMOD_SUM`` (the volume widened by the sensor uncertainty,
   :mod:`uavoid.conflict.sum`), with its ``A_D_WCV_DTHR``, ``_ZTHR``, ``_TTHR``
-  and ``_TCOA``, or as ``gov.nasa.larcfm.ACCoRD.CDCylinder`` (DAIDALUS's CD3D,
+  and ``_TCOA``, as ``gov.nasa.larcfm.ACCoRD.CDCylinder`` (DAIDALUS's CD3D,
   :class:`uavoid.conflict.do365.CylinderVolume`), with its ``A_D_D`` and
-  ``A_D_H``;
+  ``A_D_H``, or as ``gov.nasa.larcfm.ACCoRD.TCAS3D`` (a TCAS II table,
+  :class:`uavoid.conflict.tcas.TcasVolume`), with its ``A_D_TCAS_HMDFilter``,
+  ``A_D_TCAS_level_i`` (i from 1 while given) and, for each sensitivity level,
+  ``A_D_TCAS_TAU_i``, ``_TCOA_i``, ``_DMOD_i``, ``_ZTHR_i`` and ``_HMD_i``;
 - SUM's z-scores, ``h_pos_z_score``, ``h_vel_z_score_min``, ``h_vel_z_score_max``,
   ``h_vel_z_distance``, ``v_pos_z_score`` and ``v_vel_z_score``
   (:class:`uavoid.conflict.sum.SumParameters`).
 
-Refused, one error naming the key: another detector (TCAS's), DAIDALUS's
+Refused, one error naming the key: another detector, DAIDALUS's
 terminal-area logic (``dta_logic`` other than 0), a missing key, a value or unit
 that does not parse. The bands parameters (and early alerting, which needs them)
 are read by DAIDALUS only for its guidance; uavoid ignores them.
@@ -41,6 +44,7 @@ from uavoid.conflict.do365 import (
     WcvVolume,
 )
 from uavoid.conflict.sum import SumParameters
+from uavoid.conflict.tcas import TcasVolume
 from uavoid.errors import InputError, UnitError
 from uavoid.units import parse_quantity
 
@@ -57,6 +61,10 @@ _WCV = {
 }
 """The well-clear detectors read, and whether each is SUM's."""
 _CYLINDER = "gov.nasa.larcfm.ACCoRD.CDCylinder"
+_TCAS = "gov.nasa.larcfm.ACCoRD.TCAS3D"
+_TCAS_THRESHOLDS = (("TAU", "time"), ("TCOA", "time"), ("DMOD", "length"), ("ZTHR", "length"),
+                    ("HMD", "length"))  # fmt: skip
+"""A TCAS table's keys (``_TCAS_TAU_i``, ...) and their kinds, in TcasVolume's order."""
 
 
 def read_daidalus_config(path: str | Path) -> DaidalusConfig:
@@ -189,9 +197,11 @@ class _Reader:
             return CylinderVolume(
                 d=self.quantity(f"{det}_D", "length"), h=self.quantity(f"{det}_H", "length")
             )
+        if kind == _TCAS:
+            return self.tcas(f"{alerter}_{detector}_TCAS")
         if kind not in _WCV:
             raise self._error(
-                "only WCV_TAUMOD, WCV_TAUMOD_SUM and CDCylinder volumes are computed (not TCAS's)",
+                "only WCV_TAUMOD, WCV_TAUMOD_SUM, CDCylinder and TCAS3D volumes are computed",
                 load,
             )
         det = f"{alerter}_{detector}_WCV"
@@ -202,6 +212,21 @@ class _Reader:
             tcoa=self.quantity(f"{det}_TCOA", "time"),
             sum=_WCV[kind],
         )
+
+    def tcas(self, prefix: str) -> TcasVolume:
+        """A TCAS3D detector's table: its levels, then each sensitivity level's thresholds."""
+        levels: list[float] = []
+        while f"{prefix}_level_{len(levels) + 1}" in self.entries:
+            levels.append(self.quantity(f"{prefix}_level_{len(levels) + 1}", "length"))
+        tau, tcoa, dmod, zthr, hmd = (
+            tuple(self.quantity(f"{prefix}_{key}_{i}", kind) for i in range(1, len(levels) + 2))
+            for key, kind in _TCAS_THRESHOLDS
+        )
+        hmd_filter = self.boolean(f"{prefix}_HMDFilter")
+        try:
+            return TcasVolume(tuple(levels), tau, tcoa, dmod, zthr, hmd, hmd_filter)
+        except InputError as exc:  # (levels not increasing)
+            raise self._error(exc.message, f"{prefix}_level_1") from None
 
     def config(self) -> DaidalusConfig:
         if self.integer("dta_logic") != 0:

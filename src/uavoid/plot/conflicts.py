@@ -26,6 +26,7 @@ def plot_conflicts(
     dthr: float,
     tthr: float = TTHR_PHASE_I,
     alert_levels: ArrayLike | None = None,
+    level_names: Sequence[str] = ("none", "preventive", "corrective", "warning"),
     title: str | None = None,
 ) -> Figure:
     """Each traffic aircraft relative to the ownship, and its DO-365 quantities over time.
@@ -52,8 +53,11 @@ def plot_conflicts(
     dthr, tthr : float
         Distance (m) and modified-tau (s) thresholds.
     alert_levels : array_like of int, shape (n,), optional
-        Each row's DAIDALUS alert level, 0 to 3
+        Each row's DAIDALUS alert level, 0 to ``len(level_names) - 1``
         (:func:`uavoid.conflict.do365.alert_levels`).
+    level_names : sequence of str
+        The names of levels 0, 1, ... (default DO-365's: none, preventive,
+        corrective, warning).
     title : str, optional
         Figure title.
 
@@ -73,10 +77,13 @@ def plot_conflicts(
     if rel.shape != (t.size, 2):
         raise InputError(f"expected shape ({t.size}, 2), got {rel.shape}", field="rel_pos")
     levels = None if alert_levels is None else np.asarray(alert_levels)
+    top = len(level_names) - 1
+    if top < 1:
+        raise InputError("expected two names or more", field="level_names", value=level_names)
     if levels is not None and (
-        levels.shape != t.shape or not np.all((levels >= 0) & (levels <= 3))
+        levels.shape != t.shape or not np.all((levels >= 0) & (levels <= top))
     ):
-        raise InputError(f"expected {t.size} levels of 0 to 3", field="alert_levels")
+        raise InputError(f"expected {t.size} levels of 0 to {top}", field="alert_levels")
     wcv = horizontal_wcv(metrics, dthr=dthr, tthr=tthr)
 
     fig = new_figure(13.0, 6.0 if levels is None else 7.5)
@@ -129,8 +136,8 @@ def plot_conflicts(
         "time [s]    (shaded: horizontal well-clear violation)"
     )
     if alert is not None:
-        alert.set_yticks(range(4), ["none", "preventive", "corrective", "warning"])
-        alert.set_ylim(-0.3, 3.3)
+        alert.set_yticks(range(top + 1), list(level_names))
+        alert.set_ylim(-0.3, top + 0.3)
         alert.set_ylabel("alert level")
         alert.grid(alpha=0.3)
     tau.set_ylabel("time [s]")
