@@ -2,7 +2,9 @@
 
 Also ``H1_SUM.daa`` (203 steps) in-process under ``DO_365B_SUM.conf`` and
 ``DO_365B_no_SUM.conf``: the sensor-uncertainty volumes are computed record by
-record (uavoid.conflict.sum), the plain ones vectorised.
+record (uavoid.conflict.sum), the plain ones vectorised; and ``H1.daa`` under
+``CD3D.conf`` (a cylinder) and ``TCAS3D.conf`` (TCAS II's tables, one pass per
+sensitivity level, vectorised).
 
 Run: ``.venv/bin/python benchmarks/bench_conflicts_cli.py``. Needs ../shared/daidalus
 beside the repository.
@@ -55,16 +57,17 @@ def main() -> None:
     print(f"  in-process   {_best(in_process, 20) * 1e3:8.1f} ms (best of 20)")
     print(f"  subprocess   {_best(as_subprocess, 5) * 1e3:8.1f} ms (best of 5)")
     print(f"  of which python + import numpy {_best(import_only, 5) * 1e3:8.1f} ms")
-    for conf in ("DO_365B_SUM", "DO_365B_no_SUM"):
+    runs = [(H1_SUM, "DO_365B_SUM"), (H1_SUM, "DO_365B_no_SUM"), (H1, "CD3D"), (H1, "TCAS3D")]
+    for file, conf in runs:
         args = [
             "conflicts",
-            str(H1_SUM),
+            str(file),
             "--config",
             str(DAIDALUS / "Configurations" / f"{conf}.conf"),
         ]
         in_process(args)
         best = _best(lambda args=args: in_process(args), 10)
-        print(f"uavoid conflicts {H1_SUM.name} --config {conf}.conf")
+        print(f"uavoid conflicts {file.name} --config {conf}.conf")
         print(f"  in-process   {best * 1e3:8.1f} ms (best of 10)")
 
 
