@@ -10,13 +10,14 @@ import pytest
 
 from uavoid.cli import main
 from uavoid.errors import DaaFormatError, InputError, ScenarioError
-from uavoid.io.daa import parse_daa, read_daa
+from uavoid.io.daa import format_xyz, parse_daa, read_daa
 from uavoid.io.daa_scenario import (
     DAA_SAFETY_RADIUS,
     DAA_TURN_RATE,
     DAA_VERTICAL_THRESHOLD,
     _fixed_frame,
     daa_scenario,
+    flown_states,
     load_daa,
 )
 from uavoid.io.scenario_file import load_scenario
@@ -435,3 +436,52 @@ def test_noisy_turning_traffic_is_smoothed_to_the_stated_noise() -> None:
     # H1_SUM's intruder as a track smoothed to its stated noise is its line again
     s = load_daa(SCENARIOS / "H1_SUM.daa", straight_tol=None, noise_significance=None)
     assert np.abs(s.intruders[0].motion.lateral_acceleration(t)).max() < 1e-6
+
+
+def test_the_unmitigated_flight_written_as_xyz_gives_daidalus_own_alerts(tmp_path: Path) -> None:
+    """H1.daa flown straight to its goal ('goal' law), written and read back: DAIDALUS's levels."""
+    out = tmp_path / "h1.xyz"
+    assert main(["run", str(SCENARIOS / "H1.daa"), "--law", "goal", "--xyz", str(out)]) == 0
+    enc = read_daa(out)
+    assert not enc.geodetic and enc.names == ("Ownship", "Intruder")
+    assert enc.time[0] == 0.0 and np.all(np.diff(enc.time) == 1.0)
+    original = read_daa(SCENARIOS / "H1.daa")
+    assert np.allclose(enc.position[:2, 2], original.position[:2, 2], atol=1e-4)  # (17000 ft)
+    table = tmp_path / "h1.csv"
+    assert main(["conflicts", str(out), "--csv", str(table)]) == 0
+    gold = SCENARIOS.parent / "gold" / "DaidalusqAlerting-no_sum.csv"
+    want = {float(r.split(",")[0]): r.split(",")[4] for r in gold.read_text().splitlines()[2:]}
+    got = {float(r.split(",")[0]): r.split(",")[4] for r in table.read_text().splitlines()[2:]}
+    assert len(want) == 230 and all(got[t] == level for t, level in want.items())
+    # the law's flight, written the same way, raises no alert at all
+    mitigated = tmp_path / "h1_flown.xyz"
+    assert main(["run", str(SCENARIOS / "H1.daa"), "--xyz", str(mitigated)]) == 0
+    assert main(["conflicts", str(mitigated), "--csv", str(table)]) == 0
+    assert {r.split(",")[4] for r in table.read_text().splitlines()[2:]} == {" 0"}
+
+
+def test_flown_states_of_a_synthetic_scenario_are_co_altitude() -> None:
+    s = load_scenario("paper-crossing")
+    result = simulate(s, "near-optimal")[0]
+    names, times, position, velocity = flown_states(result, s, period=2.0)
+    assert names == ["ownship", "intruder"] and times[1] - times[0] == pytest.approx(2.0)
+    np.testing.assert_allclose(position[0, 0, :2], s.position)
+    np.testing.assert_allclose(np.hypot(velocity[:, 0, 0], velocity[:, 0, 1]), s.speed)
+    np.testing.assert_allclose(position[:, 1, :2], s.intruders[0].motion.position(times))
+    assert not np.any(position[..., 2]) and not np.any(velocity[..., 2])
+    text = format_xyz(names, times, position, velocity)
+    back = parse_daa(text)
+    own, traffic = back.traffic_rows()
+    np.testing.assert_allclose(back.position[traffic, :2], position[:, 1, :2], atol=2e-3)
+    np.testing.assert_allclose(back.velocity[own, :2], velocity[:, 0, :2], atol=1e-3)
+    with pytest.raises(InputError) as err:
+        format_xyz(["own ship", "x"], times, position, velocity)
+    assert err.value.field == "names"
+    with pytest.raises(InputError) as err:
+        format_xyz(names, times[::-1], position, velocity)
+    assert err.value.field == "times"
+    with pytest.raises(InputError) as err:
+        format_xyz(names, times, position[:, :1], velocity)
+    assert err.value.field == "position"
+    with pytest.raises(InputError):
+        flown_states(simulate(s, "goal", record=False)[0], s)

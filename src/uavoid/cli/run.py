@@ -3,8 +3,10 @@
 Prints a one-screen summary of the metrics and, on request, writes them as
 JSON (``--json``), the time histories as CSV (``--csv``, the simulator's
 format: a header row, a units row, then data), a figure (``--plot``: the
-encounter plane beside separation and u against time) and an animated GIF
-(``--animate``). Quantities may carry units (``--dt "0.05 s"``).
+encounter plane beside separation and u against time), an animated GIF
+(``--animate``) and the flight with its traffic as a DAIDALUS ``.xyz``
+encounter file, every second (``--xyz``), for DAIDALUS's own alerting or
+``uavoid conflicts``. Quantities may carry units (``--dt "0.05 s"``).
 """
 
 from __future__ import annotations
@@ -50,6 +52,13 @@ def register(subparsers: Any) -> None:
     p.add_argument("--json", metavar="FILE", help="write the metrics as JSON")
     p.add_argument("--csv", metavar="FILE", help="write the time histories as CSV")
     p.add_argument("--animate", metavar="FILE.gif", help="write an animated GIF")
+    p.add_argument(
+        "--xyz",
+        metavar="FILE.xyz",
+        help="write the flight and its traffic as a DAIDALUS .xyz encounter file, every "
+        "1 s (for a DAIDALUS file, with the recorded altitudes and the file's clock; else "
+        "all at altitude 0), to judge with DAIDALUS or uavoid conflicts",
+    )
     daa = p.add_argument_group(
         "DAIDALUS files", "for a .daa/.xyz file only (see uavoid.io.daa_scenario)"
     )
@@ -183,7 +192,8 @@ def run(args: argparse.Namespace) -> int:
     dt = None if args.dt is None else parse_quantity(args.dt, "time", field="--dt")
     if dt is not None and dt <= 0:
         raise InputError("must be positive", field="--dt", value=args.dt)
-    outs = {k: _out(getattr(args, k), f"--{k}") for k in ("plot", "json", "csv", "animate")}
+    kinds = ("plot", "json", "csv", "animate", "xyz")
+    outs = {k: _out(getattr(args, k), f"--{k}") for k in kinds}
     if outs["plot"] is not None:
         from uavoid.plot import figure_path
 
@@ -212,6 +222,12 @@ def run(args: argparse.Namespace) -> int:
         write_output(outs["json"], "--json", lambda p: p.write_text(text))
     if outs["csv"] is not None:
         write_output(outs["csv"], "--csv", lambda p: result.to_csv(p, length_unit=unit))
+    if outs["xyz"] is not None:
+        from uavoid.io.daa import format_xyz
+        from uavoid.io.daa_scenario import flown_states
+
+        xyz = format_xyz(*flown_states(result, scenario, encounter))
+        write_output(outs["xyz"], "--xyz", lambda p: p.write_text(xyz, encoding="utf-8"))
     if outs["plot"] is not None or outs["animate"] is not None:
         trace = Trace.from_result(result, label=args.law)
         names = [i.name for i in scenario.intruders]

@@ -47,16 +47,16 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from uavoid.errors import DaaFormatError, UnitError
+from uavoid.errors import DaaFormatError, InputError, UnitError
 from uavoid.scenario import MAX_LENGTH, MAX_SPEED
-from uavoid.units import DIMENSIONS, unit_factor
+from uavoid.units import DIMENSIONS, FPM, FT, KT, NMI, unit_factor
 
 __all__ = [
     "DAA_SUFFIXES",
@@ -65,6 +65,7 @@ __all__ = [
     "VELOCITY_STEP",
     "DaaEncounter",
     "advance_projected",
+    "format_xyz",
     "is_daa_file",
     "parse_daa",
     "project_orthographic",
@@ -322,6 +323,67 @@ def read_daa(path: str | Path) -> DaaEncounter:
         reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
         raise DaaFormatError(f"cannot read the file: {reason}", source=source) from None
     return parse_daa(text, source=source)
+
+
+def format_xyz(
+    names: Sequence[str], times: ArrayLike, position: ArrayLike, velocity: ArrayLike
+) -> str:
+    """States of aircraft as the text of a DAIDALUS ``.xyz`` encounter file.
+
+    One row per time and aircraft, the first aircraft the ownship, in
+    DAIDALUS's columns ``NAME sx sy sz vx vy vz time`` and its default units
+    (nmi, ft, knot, fpm, s; east, north, up). :func:`read_daa` (and DAIDALUS)
+    read it back to about a millimetre and a thousandth of a knot.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The aircraft, ownship first; no white space, commas or quotes.
+    times : array_like, shape (m,)
+        s, finite and increasing.
+    position, velocity : array_like, shape (m, len(names), 3)
+        East, north, up, m and m/s, finite.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> text = format_xyz(["own", "intruder"], [0.0], [[[0, 0, 0], [1852, 0, 0]]],
+    ...                   [[[100, 0, 0], [-100, 0, 0]]])
+    >>> print(text.splitlines()[2])
+    own 0.000000000 0.000000000 0.0000 194.384449 0.000000 0.0000 0.000000
+    >>> enc = parse_daa(text)
+    >>> enc.position[1].round(3).tolist(), enc.velocity[1].round(3).tolist()
+    ([1852.0, 0.0, 0.0], [-100.0, 0.0, 0.0])
+    """
+    names = list(names)
+    t = np.asarray(times, dtype=float)
+    p = np.asarray(position, dtype=float)
+    v = np.asarray(velocity, dtype=float)
+    bad = [n for n in names if not isinstance(n, str) or not n or re.search(r'[\s,"]', n)]
+    if bad or len(set(names)) != len(names) or not names:
+        raise InputError(
+            "expected distinct names without white space, commas or quotes",
+            field="names",
+            value=bad[0] if bad else names,
+        )
+    if t.ndim != 1 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):
+        raise InputError("expected finite, increasing times", field="times")
+    for field_name, arr in (("position", p), ("velocity", v)):
+        if arr.shape != (t.size, len(names), 3) or not np.all(np.isfinite(arr)):
+            raise InputError(
+                f"expected finite values of shape ({t.size}, {len(names)}, 3)", field=field_name
+            )
+    lines = ["NAME sx sy sz vx vy vz time", "[none] [nmi] [nmi] [ft] [knot] [knot] [fpm] [s]"]
+    scaled_p = p / np.array([NMI, NMI, FT]) + 0.0  # (+ 0.0: no "-0.0")
+    scaled_v = v / np.array([KT, KT, FPM]) + 0.0
+    for k, time in enumerate(t.tolist()):
+        for a, name in enumerate(names):
+            (x, y, z), (vx, vy, vz) = scaled_p[k, a].tolist(), scaled_v[k, a].tolist()
+            lines.append(f"{name} {x:.9f} {y:.9f} {z:.4f} {vx:.6f} {vy:.6f} {vz:.4f} {time:.6f}")
+    return "\n".join(lines) + "\n"
 
 
 def _unit_of(

@@ -65,6 +65,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -83,6 +84,7 @@ from uavoid.io.daa import (
 )
 from uavoid.motion import Straight, Track
 from uavoid.scenario import Intruder, Scenario
+from uavoid.sim.result import SimulationResult
 from uavoid.units import DEG, FT, NMI
 
 __all__ = [
@@ -92,6 +94,7 @@ __all__ = [
     "DAA_TURN_RATE",
     "DAA_VERTICAL_THRESHOLD",
     "daa_scenario",
+    "flown_states",
     "load_daa",
 ]
 
@@ -423,3 +426,86 @@ def load_daa(path: str | Path, **parameters: Any) -> Scenario:
         As :func:`~uavoid.io.daa.read_daa` and :func:`daa_scenario`.
     """
     return daa_scenario(read_daa(path), **parameters)
+
+
+def flown_states(
+    result: SimulationResult,
+    scenario: Scenario,
+    enc: DaaEncounter | None = None,
+    *,
+    period: float = 1.0,
+) -> tuple[list[str], NDArray, NDArray, NDArray]:
+    """A flight and its traffic as DAIDALUS records: for :func:`uavoid.io.daa.format_xyz`.
+
+    At the recorded steps of DAIDALUS's updates, every ``period`` seconds
+    (:func:`uavoid.sim.well_clear.update_steps`), the ownship's flown position
+    and velocity (its speed along its heading), then each intruder's (its
+    motion's), in the scenario's plane. Vertically: for a scenario made of a
+    DAIDALUS file (``enc``, the encounter it was made of), each aircraft's
+    recorded altitude profile (linear between its records, at its end records'
+    vertical speeds beyond them; the vertical speed its records', held), which
+    the horizontal flight keeps, and the file's clock; otherwise every
+    altitude 0, the co-altitude flight uavoid judges.
+
+    So DAIDALUS's own alerting (``DaidalusAlerting``) or ``uavoid conflicts`` can
+    judge a mitigated flight: written by ``uavoid run FILE --xyz OUT``.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        One recorded flight of ``scenario``.
+    scenario : Scenario
+    enc : DaaEncounter, optional
+        The DAIDALUS encounter ``scenario`` was made of (:func:`daa_scenario`).
+    period : float
+        s between updates, > 0.
+
+    Returns
+    -------
+    names : list of str
+        The ownship's, then the intruders' (white space and commas made ``_``).
+    times : ndarray, shape (m,)
+        s (the file's clock for ``enc``).
+    position, velocity : ndarray, shape (m, 1 + intruders, 3)
+        East, north, up, m and m/s.
+
+    Examples
+    --------
+    >>> from uavoid.io.scenario_file import load_scenario
+    >>> from uavoid.sim import simulate
+    >>> s = load_scenario("paper-crossing")
+    >>> names, times, position, velocity = flown_states(simulate(s, "near-optimal")[0], s)
+    >>> names, position.shape, float(np.abs(position[..., 2]).max())
+    (['ownship', 'intruder'], (186, 2, 3), 0.0)
+    """
+    from uavoid.sim.well_clear import update_steps
+
+    step = update_steps(result, period)
+    t = np.asarray(result.t, dtype=float)[step]
+    psi = np.asarray(result.psi, dtype=float)[step]
+    own_xy = np.stack([np.asarray(result.x)[step], np.asarray(result.y)[step]], axis=-1)
+    own_v = scenario.speed * np.stack([np.cos(psi), np.sin(psi)], axis=-1)
+    xy = [own_xy] + [np.asarray(i.motion.position(t), dtype=float) for i in scenario.intruders]
+    vxy = [own_v] + [np.asarray(i.motion.velocity(t), dtype=float) for i in scenario.intruders]
+    own_name = "ownship"
+    z = [np.zeros(t.size) for _ in xy]
+    vz = [np.zeros(t.size) for _ in xy]
+    clock = t
+    if enc is not None:
+        clock = t + float(enc.time[0])
+        own_id = int(enc.aircraft[enc.ownship[0]])
+        own_name = enc.names[own_id]
+        ids = [own_id] + [enc.names.index(i.name) for i in scenario.intruders]
+        row_time = enc.time[enc.step]
+        for k, aircraft in enumerate(ids):
+            rows = np.flatnonzero(enc.aircraft == aircraft)
+            z_rec, vz_rec = enc.position[rows, 2], enc.velocity[rows, 2]
+            z[k] = _altitude(row_time[rows], z_rec, vz_rec, clock)
+            vz[k] = np.interp(clock, row_time[rows], vz_rec)
+    names = [own_name] + [i.name for i in scenario.intruders]
+    names = [
+        "_".join(re.split(r'[\s,"]+', n.strip())) or f"aircraft{k}" for k, n in enumerate(names)
+    ]
+    position = np.stack([np.column_stack([p, h]) for p, h in zip(xy, z, strict=True)], axis=1)
+    velocity = np.stack([np.column_stack([v, h]) for v, h in zip(vxy, vz, strict=True)], axis=1)
+    return names, clock, position, velocity

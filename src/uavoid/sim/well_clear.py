@@ -26,7 +26,7 @@ from uavoid.errors import InputError
 from uavoid.scenario import Scenario
 from uavoid.sim.result import SimulationResult
 
-__all__ = ["horizontal_alert_levels", "horizontal_wcv_time"]
+__all__ = ["horizontal_alert_levels", "horizontal_wcv_time", "update_steps"]
 
 
 def horizontal_wcv_time(
@@ -139,10 +139,7 @@ def horizontal_alert_levels(
     paper 3 0 80
     """
     t = _recorded_times(result)
-    if not (np.isfinite(period) and period > 0.0):
-        raise InputError("must be finite and > 0", field="period", value=period)
-    times = np.arange(t[0], t[-1] + 1e-9, period)
-    step = np.minimum(np.searchsorted(t, times - 1e-9), t.size - 1)
+    step = update_steps(result, period)
     config = config.overridden(dthr=scenario.safety_radius if dthr is None else float(dthr))
     flat = np.zeros((step.size, 1))  # (co-altitude)
     columns = [
@@ -151,6 +148,28 @@ def horizontal_alert_levels(
     ]  # fmt: skip
     levels = np.stack(columns, axis=-1) if columns else np.zeros((step.size, 0), dtype=np.int64)
     return t[step], levels
+
+
+def update_steps(result: SimulationResult, period: float = 1.0) -> NDArray[np.intp]:
+    """The recorded steps of a flight at DAIDALUS's updates, every ``period`` seconds.
+
+    From the first recorded time: at each update, the first recorded step at
+    or after it (within 1e-9 s), the last step for updates past the end.
+
+    Examples
+    --------
+    >>> from uavoid.io.scenario_file import load_scenario
+    >>> from uavoid.sim import simulate
+    >>> result = simulate(load_scenario("paper-crossing"), "goal")[0]
+    >>> step = update_steps(result, 1.0)
+    >>> np.asarray(result.t)[step[:3]].round(6).tolist()
+    [0.0, 1.0, 2.0]
+    """
+    t = _recorded_times(result)
+    if not (np.isfinite(period) and period > 0.0):
+        raise InputError("must be finite and > 0", field="period", value=period)
+    times = np.arange(t[0], t[-1] + 1e-9, period)
+    return np.minimum(np.searchsorted(t, times - 1e-9), t.size - 1)
 
 
 def _recorded_times(result: SimulationResult) -> NDArray[np.float64]:
