@@ -137,31 +137,22 @@ def test_bad_entries_name_their_key(tmp_path: Path, changes, field: str) -> None
 
 
 @pytest.mark.parametrize(
-    ("changes", "field"),
+    ("base", "changes", "field"),
     [
-        ({"CD3D_det_1_H": None}, "CD3D_det_1_H"),
-        ({"CD3D_det_1_D": "5.0 [s]"}, "CD3D_det_1_D"),
-        ({"CD3D_det_1_D": "-5.0 [nmi]"}, "CD3D_det_1_D"),
+        ("CD3D", {"CD3D_det_1_H": None}, "CD3D_det_1_H"),
+        ("CD3D", {"CD3D_det_1_D": "5.0 [s]"}, "CD3D_det_1_D"),
+        ("CD3D", {"CD3D_det_1_D": "-5.0 [nmi]"}, "CD3D_det_1_D"),
+        ("TCAS3D", {"TCASII_det_2_TCAS_HMD_8": None}, "TCASII_det_2_TCAS_HMD_8"),
+        ("TCAS3D", {"TCASII_det_1_TCAS_TAU_3": "25 [ft]"}, "TCASII_det_1_TCAS_TAU_3"),
+        ("TCAS3D", {"TCASII_det_1_TCAS_HMDFilter": "yes"}, "TCASII_det_1_TCAS_HMDFilter"),
+        ("TCAS3D", {"TCASII_det_1_TCAS_level_3": "500 [ft]"}, "TCASII_det_1_TCAS_level_1"),
     ],
 )
-def test_bad_cylinders_name_their_key(tmp_path: Path, changes, field: str) -> None:
+def test_bad_cylinders_and_tcas_tables_name_their_key(
+    tmp_path: Path, base: str, changes, field: str
+) -> None:
     with pytest.raises(InputError) as err:
-        read_daidalus_config(_edited(tmp_path, "CD3D", **changes))
-    assert err.value.field == field
-
-
-@pytest.mark.parametrize(
-    ("changes", "field"),
-    [
-        ({"TCASII_det_2_TCAS_HMD_8": None}, "TCASII_det_2_TCAS_HMD_8"),
-        ({"TCASII_det_1_TCAS_TAU_3": "25 [ft]"}, "TCASII_det_1_TCAS_TAU_3"),
-        ({"TCASII_det_1_TCAS_HMDFilter": "yes"}, "TCASII_det_1_TCAS_HMDFilter"),
-        ({"TCASII_det_1_TCAS_level_3": "500 [ft]"}, "TCASII_det_1_TCAS_level_1"),
-    ],
-)
-def test_bad_tcas_tables_name_their_key(tmp_path: Path, changes, field: str) -> None:
-    with pytest.raises(InputError) as err:
-        read_daidalus_config(_edited(tmp_path, "TCAS3D", **changes))
+        read_daidalus_config(_edited(tmp_path, base, **changes))
     assert err.value.field == field
 
 

@@ -429,6 +429,17 @@ def horizontal_wcv(metrics: HorizontalMetrics, *, dthr: float, tthr: float) -> N
     return np.asarray((metrics.separation <= dthr) | (closing & (metrics.dcpa <= dthr)), dtype=bool)
 
 
+def _states(rel_pos: ArrayLike, rel_vel: ArrayLike) -> tuple[NDArray, NDArray]:
+    """Relative positions and velocities of shape (..., 3), finite; an error naming ``rel_pos``."""
+    s = np.asarray(rel_pos, dtype=float)
+    v = np.asarray(rel_vel, dtype=float)
+    if s.shape[-1:] != (3,) or v.shape[-1:] != (3,):
+        raise InputError(f"expected shape (..., 3), got {s.shape} and {v.shape}", field="rel_pos")
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
+        raise InputError("must be finite", field="rel_pos")
+    return s, v
+
+
 def time_to_wcv(
     rel_pos: ArrayLike,
     rel_vel: ArrayLike,
@@ -476,12 +487,7 @@ def time_to_wcv(
     >>> round(float(t), 3)
     62.344
     """
-    s = np.asarray(rel_pos, dtype=float)
-    v = np.asarray(rel_vel, dtype=float)
-    if s.shape[-1:] != (3,) or v.shape[-1:] != (3,):
-        raise InputError(f"expected shape (..., 3), got {s.shape} and {v.shape}", field="rel_pos")
-    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
-        raise InputError("must be finite", field="rel_pos")
+    s, v = _states(rel_pos, rel_vel)
     thresholds = (("dthr", dthr), ("zthr", zthr), ("tthr", tthr), ("tcoa", tcoa))
     for field, value in (*thresholds, ("lookahead", lookahead)):
         _check_nonnegative(value, field, finite=field != "lookahead")
@@ -582,12 +588,7 @@ def time_to_cylinder(
     >>> [float(time_to_cylinder(s, [-100.0, 0.0, -vz], d=1000.0, h=100.0)) for vz in (2.5, 5.0)]
     [90.0, inf]
     """
-    s = np.asarray(rel_pos, dtype=float)
-    v = np.asarray(rel_vel, dtype=float)
-    if s.shape[-1:] != (3,) or v.shape[-1:] != (3,):
-        raise InputError(f"expected shape (..., 3), got {s.shape} and {v.shape}", field="rel_pos")
-    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(v))):
-        raise InputError("must be finite", field="rel_pos")
+    s, v = _states(rel_pos, rel_vel)
     for field, value in (("d", d), ("h", h), ("lookahead", lookahead)):
         _check_nonnegative(value, field, finite=field != "lookahead")
     with np.errstate(over="ignore", invalid="ignore"):
