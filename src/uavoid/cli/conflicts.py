@@ -48,6 +48,7 @@ from uavoid.conflict.do365 import (
     volume_alerts,
 )
 from uavoid.conflict.sum import pair_errors
+from uavoid.conflict.tcas import TcasVolume
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa, uncertainty
 from uavoid.io.daa_config import read_daidalus_config
@@ -146,12 +147,24 @@ def _metrics(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> _Quan
     """The file read, its ownship and traffic rows, their relative positions and metrics."""
     enc = read_daa(path)
     own, traffic, rel_pos, rel_vel = enc.relative()
-    dmod, lookahead = config.dmod, config.lookahead
+    dmod, lookahead = _thresholds(config, enc, own)[0], config.lookahead
     m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dmod, lookahead=lookahead)
     z = vertical_metrics(rel_pos[:, 2], rel_vel[:, 2], lookahead=lookahead)
     alerter = file_alerters(enc, own, traffic, config)
     alerts, levels = record_alerts(enc, own, traffic, rel_pos, rel_vel, config, alerter=alerter)
     return _Quantities(enc, own, traffic, rel_pos[:, :2], m, z, alerter, alerts, levels, config)
+
+
+def _thresholds(config: DaidalusConfig, enc: Any, own: np.ndarray) -> tuple[float, float]:
+    """DTHR (TAUMOD's DMOD) and TTHR of alerter 1's corrective volume, for TAUMOD and plots.
+
+    A TCAS table's DMOD and TAU at the ownship's first sensitivity level.
+    """
+    volume = config.corrective_volume
+    if isinstance(volume, TcasVolume) and own.size:
+        level = int(volume.sensitivity_level(enc.position[own[0], 2])) - 1
+        return volume.dmod[level], volume.tau[level]
+    return volume.dthr, volume.tthr
 
 
 def record_alerts(
@@ -428,14 +441,15 @@ def run(args: argparse.Namespace) -> int:
 def _plot(q: _Quantities, path: str, config: DaidalusConfig, out: str) -> None:
     from uavoid.plot import plot_conflicts, save_figure
 
-    enc, traffic, volume = q.enc, q.traffic, config.corrective_volume
+    enc, traffic = q.enc, q.traffic
+    dthr, tthr = _thresholds(config, enc, q.own)
     do365 = config.max_levels == 3 and all(
         isinstance(v, WcvVolume) for a in config.alerters for v in a.volumes
     )
     names = None if do365 else ("none", *(f"level {i}" for i in range(1, config.max_levels + 1)))
     fig = plot_conflicts(
         enc.time[enc.step[traffic]], enc.aircraft[traffic], q.rel_pos, q.horizontal,
-        names=enc.names, dthr=volume.dthr, tthr=volume.tthr, alert_levels=q.levels,
+        names=enc.names, dthr=dthr, tthr=tthr, alert_levels=q.levels,
         **({} if names is None else {"level_names": names}),
         title=f"{Path(path).name}: DO-365 horizontal quantities and DAIDALUS alert levels "
         f"({config.name})",
