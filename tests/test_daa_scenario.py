@@ -10,7 +10,7 @@ import pytest
 
 from uavoid.cli import main
 from uavoid.errors import DaaFormatError, InputError, ScenarioError
-from uavoid.io.daa import format_xyz, parse_daa, read_daa
+from uavoid.io.daa import format_xyz, parse_daa, read_daa, uncertainty
 from uavoid.io.daa_scenario import (
     DAA_SAFETY_RADIUS,
     DAA_TURN_RATE,
@@ -463,7 +463,7 @@ def test_the_unmitigated_flight_written_as_xyz_gives_daidalus_own_alerts(tmp_pat
 def test_flown_states_of_a_synthetic_scenario_are_co_altitude() -> None:
     s = load_scenario("paper-crossing")
     result = simulate(s, "near-optimal")[0]
-    names, times, position, velocity = flown_states(result, s, period=2.0)
+    names, times, position, velocity, _ = flown_states(result, s, period=2.0)
     assert names == ["ownship", "intruder"] and times[1] - times[0] == pytest.approx(2.0)
     np.testing.assert_allclose(position[0, 0, :2], s.position)
     np.testing.assert_allclose(np.hypot(velocity[:, 0, 0], velocity[:, 0, 1]), s.speed)
@@ -485,3 +485,57 @@ def test_flown_states_of_a_synthetic_scenario_are_co_altitude() -> None:
     assert err.value.field == "position"
     with pytest.raises(InputError):
         flown_states(simulate(s, "goal", record=False)[0], s)
+
+
+def test_run_config_judges_the_flight_in_3d(capsys) -> None:
+    """uavoid run --config: the flight as DAIDALUS reads it, and the file's, under a .conf."""
+    configurations = SCENARIOS.parent / "Configurations"
+    h1 = str(SCENARIOS / "H1.daa")
+
+    def line(*argv: str) -> str:
+        assert main(["run", *argv]) == 0
+        return capsys.readouterr().out.splitlines()[-1]
+
+    no_sum = str(configurations / "DO_365B_no_SUM.conf")
+    # flown straight on, the flight reads as the file does (DAIDALUS's gold levels)
+    straight = line(h1, "--law", "goal", "--config", no_sum)
+    assert straight.startswith(
+        "alerts, DO_365B_no_SUM highest warning (from 142 s), alerted 112-205 s"
+    )
+    assert straight.endswith("the file's flight: highest warning (from 142 s), alerted 112-205 s")
+    # near-optimal keeps DO-365's well clear, but at 17000 ft TCAS II's RA (DMOD 0.8 nmi >
+    # DTHR 0.66 nmi) still fires; with Rp = 0.9 nmi only a TA is left
+    assert line(h1, "--config", no_sum).startswith("alerts, DO_365B_no_SUM none (3-D")
+    tcas = str(configurations / "TCAS3D.conf")
+    assert line(h1, "--config", tcas).startswith("alerts, TCAS3D        highest level 2")
+    assert line(h1, "--config", tcas, "--rp", "0.9 nmi").startswith(
+        "alerts, TCAS3D        highest level 1"
+    )
+    # any scenario, co-altitude, and no file's flight to compare
+    crossing = line("paper-crossing", "--config", no_sum)
+    assert crossing.startswith("alerts, DO_365B_no_SUM highest corrective (from 0 s)")
+    assert "file's flight" not in crossing
+    assert main(["run", "paper-crossing", "--config", str(SCENARIOS / "missing.conf")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot read" in err
+
+
+def test_the_uncertainty_columns_are_written_back(tmp_path: Path) -> None:
+    out = tmp_path / "h1_sum.xyz"
+    assert main(["run", str(SCENARIOS / "H1_SUM.daa"), "--dt", "0.5 s", "--xyz", str(out)]) == 0
+    original, written = read_daa(SCENARIOS / "H1_SUM.daa"), read_daa(out)
+    assert written.extras["alerter"].tolist() == [1.0] * written.n_rows
+    # at a record's time, the aircraft's own record's
+    std, back = uncertainty(original), uncertainty(written)
+    assert std is not None and back is not None
+    assert written.names == original.names
+    times = original.time[original.step]
+    where = {(a, t): row for row, (a, t) in enumerate(zip(original.aircraft, times, strict=True))}
+    pairs = [
+        (row, where[key])
+        for row, key in enumerate(zip(written.aircraft, written.time[written.step], strict=True))
+        if key in where
+    ]
+    assert len(pairs) == original.n_rows
+    mine, theirs = np.array(pairs).T
+    np.testing.assert_allclose(back[mine], std[theirs], rtol=1e-9, atol=1e-9)

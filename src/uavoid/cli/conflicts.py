@@ -59,6 +59,7 @@ __all__ = [
     "COLUMNS",
     "columns",
     "conflict_rows",
+    "encounter_metrics",
     "file_alerters",
     "file_errors",
     "format_number",
@@ -145,7 +146,15 @@ class _Quantities(NamedTuple):
 
 def _metrics(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> _Quantities:
     """The file read, its ownship and traffic rows, their relative positions and metrics."""
-    enc = read_daa(path)
+    return encounter_metrics(read_daa(path), config)
+
+
+def encounter_metrics(enc: Any, config: DaidalusConfig = DO_365B_NO_SUM) -> _Quantities:
+    """:func:`conflict_rows`'s quantities of an encounter read (a DaaEncounter).
+
+    Its fields include ``traffic`` (the rows), ``levels`` (each row's alert
+    level) and ``to_volume`` (its times to the volumes), row by row in file order.
+    """
     own, traffic, rel_pos, rel_vel = enc.relative()
     dmod, lookahead = _thresholds(config, enc, own)[0], config.lookahead
     m = horizontal_metrics(rel_pos[:, :2], rel_vel[:, :2], dmod=dmod, lookahead=lookahead)

@@ -53,6 +53,13 @@ def register(subparsers: Any) -> None:
     p.add_argument("--csv", metavar="FILE", help="write the time histories as CSV")
     p.add_argument("--animate", metavar="FILE.gif", help="write an animated GIF")
     p.add_argument(
+        "--config",
+        metavar="CONF",
+        help="also judge the flight's DAIDALUS alerts under this DAIDALUS configuration "
+        "(.conf), in 3-D, as DAIDALUS reads the flight written with --xyz (and the file's "
+        "own flight, for a DAIDALUS file)",
+    )
+    p.add_argument(
         "--xyz",
         metavar="FILE.xyz",
         help="write the flight and its traffic as a DAIDALUS .xyz encounter file, every "
@@ -201,6 +208,11 @@ def run(args: argparse.Namespace) -> int:
     if outs["animate"] is not None and outs["animate"].suffix.lower() != ".gif":
         raise InputError("the animation is a GIF: use a .gif name", field="--animate",
                          value=args.animate)  # fmt: skip
+    config = None
+    if args.config is not None:
+        from uavoid.io.daa_config import read_daidalus_config
+
+        config = read_daidalus_config(args.config)
     scenario, encounter = _scenario(args)
     load_builtin_laws()
     law = make_law(args.law)
@@ -216,6 +228,8 @@ def run(args: argparse.Namespace) -> int:
                          dt=result.dt))  # fmt: skip
     if encounter is not None and scenario.intruders:
         print("\n".join(_daa_lines(encounter, scenario, result)))
+    if config is not None and scenario.intruders:
+        print(_config_line(config, encounter, scenario, result))
 
     if outs["json"] is not None:
         text = json.dumps(metrics, indent=2) + "\n"
@@ -302,18 +316,55 @@ def _daa_lines(enc: Any, scenario: Any, result: Any) -> list[str]:
     ]
 
 
+def _config_line(config: Any, encounter: Any, scenario: Any, result: Any) -> str:
+    """The summary's line on the alerts under a DAIDALUS configuration, in 3-D.
+
+    The flight as :func:`uavoid.io.daa_scenario.flown_states` writes it (read as
+    DAIDALUS would read that file), and the file's own flight at its records.
+    """
+    from uavoid.cli.conflicts import encounter_metrics
+    from uavoid.conflict.do365 import WcvVolume
+    from uavoid.io.daa import format_xyz, parse_daa
+    from uavoid.io.daa_scenario import flown_states
+
+    do365 = config.max_levels == 3 and all(
+        isinstance(v, WcvVolume) for a in config.alerters for v in a.volumes
+    )
+    names = ALERT_NAMES if do365 else ("none", *(f"level {i}" for i in range(1, 10)))
+    flown = parse_daa(format_xyz(*flown_states(result, scenario, encounter)), source="the flight")
+    judged = [_highest(encounter_metrics(flown, config))]
+    if encounter is not None:
+        judged.append(_highest(encounter_metrics(encounter, config)))
+    text = [_alerted(times, levels, names) for times, levels in judged]
+    line = (
+        f"{'alerts, ' + config.name:<21} {text[0]} (3-D, the flight as DAIDALUS records, every 1 s)"
+    )
+    return line + (f"; the file's flight: {text[1]}" if len(text) > 1 else "")
+
+
+def _highest(q: Any) -> tuple[Any, Any]:
+    """Each record time's highest alert level over the traffic."""
+    import numpy as np
+
+    times = q.enc.time[q.enc.step[q.traffic]]
+    record_times, slot = np.unique(times, return_inverse=True)
+    highest = np.zeros(record_times.size, dtype=np.int64)
+    np.maximum.at(highest, slot, q.levels)
+    return record_times, highest
+
+
 ALERT_NAMES = ("none", "preventive", "corrective", "warning")
 """DO-365's names of the alert levels 0 to 3."""
 
 
-def _alerted(times: Any, levels: Any) -> str:
+def _alerted(times: Any, levels: Any, names: Any = ALERT_NAMES) -> str:
     """``highest warning (from 142 s), alerted 112-205 s``, or ``none``."""
     top = int(levels.max(initial=0))
     if top == 0:
         return "none"
     on = times[levels > 0]
     return (
-        f"highest {ALERT_NAMES[top]} (from {times[levels == top][0]:.0f} s), "
+        f"highest {names[top]} (from {times[levels == top][0]:.0f} s), "
         f"alerted {on[0]:.0f}-{on[-1]:.0f} s"
     )
 

@@ -326,14 +326,19 @@ def read_daa(path: str | Path) -> DaaEncounter:
 
 
 def format_xyz(
-    names: Sequence[str], times: ArrayLike, position: ArrayLike, velocity: ArrayLike
+    names: Sequence[str],
+    times: ArrayLike,
+    position: ArrayLike,
+    velocity: ArrayLike,
+    extras: Mapping[str, tuple[ArrayLike, str]] | None = None,
 ) -> str:
     """States of aircraft as the text of a DAIDALUS ``.xyz`` encounter file.
 
     One row per time and aircraft, the first aircraft the ownship, in
     DAIDALUS's columns ``NAME sx sy sz vx vy vz time`` and its default units
-    (nmi, ft, knot, fpm, s; east, north, up). :func:`read_daa` (and DAIDALUS)
-    read it back to about a millimetre and a thousandth of a knot.
+    (nmi, ft, knot, fpm, s; east, north, up), then any ``extras``.
+    :func:`read_daa` (and DAIDALUS) read it back to about a millimetre and a
+    thousandth of a knot.
 
     Parameters
     ----------
@@ -343,6 +348,10 @@ def format_xyz(
         s, finite and increasing.
     position, velocity : array_like, shape (m, len(names), 3)
         East, north, up, m and m/s, finite.
+    extras : mapping of str to (array_like, str), optional
+        More columns, each ``name: (values, unit)``, values of shape
+        ``(m, len(names))`` in that unit (``"m"``, ``"m/s"``, ``"none"``...),
+        finite: DAIDALUS's ``alerter``, its sensor uncertainties ``s_EW_std``...
 
     Returns
     -------
@@ -376,14 +385,34 @@ def format_xyz(
             raise InputError(
                 f"expected finite values of shape ({t.size}, {len(names)}, 3)", field=field_name
             )
-    lines = ["NAME sx sy sz vx vy vz time", "[none] [nmi] [nmi] [ft] [knot] [knot] [fpm] [s]"]
+    more = []
+    for column, (values, unit) in (extras or {}).items():
+        arr = np.asarray(values, dtype=float)
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", column) or column.lower() in _XYZ_NAMES:
+            raise InputError("expected a new column name", field="extras", value=column)
+        if arr.shape != (t.size, len(names)) or not np.all(np.isfinite(arr)):
+            raise InputError(f"expected finite values of shape ({t.size}, {len(names)})",
+                             field=column)  # fmt: skip
+        if not re.fullmatch(r"[A-Za-z0-9/^_*.]+", unit):
+            raise InputError("expected a unit", field=column, value=unit)
+        more.append((column, arr + 0.0, unit))
+    header = " ".join(["NAME sx sy sz vx vy vz time", *(c for c, _, _ in more)])
+    units = " ".join(["[none] [nmi] [nmi] [ft] [knot] [knot] [fpm] [s]",
+                      *(f"[{u}]" for *_, u in more)])  # fmt: skip
+    lines = [header, units]
     scaled_p = p / np.array([NMI, NMI, FT]) + 0.0  # (+ 0.0: no "-0.0")
     scaled_v = v / np.array([KT, KT, FPM]) + 0.0
     for k, time in enumerate(t.tolist()):
         for a, name in enumerate(names):
             (x, y, z), (vx, vy, vz) = scaled_p[k, a].tolist(), scaled_v[k, a].tolist()
-            lines.append(f"{name} {x:.9f} {y:.9f} {z:.4f} {vx:.6f} {vy:.6f} {vz:.4f} {time:.6f}")
+            cells = "".join(f" {arr[k, a]:.12g}" for _, arr, _ in more)
+            lines.append(
+                f"{name} {x:.9f} {y:.9f} {z:.4f} {vx:.6f} {vy:.6f} {vz:.4f} {time:.6f}{cells}"
+            )
     return "\n".join(lines) + "\n"
+
+
+_XYZ_NAMES = ("name", "sx", "sy", "sz", "vx", "vy", "vz", "time")
 
 
 def _unit_of(

@@ -75,6 +75,7 @@ from scipy import stats
 
 from uavoid.errors import DaaFormatError, ScenarioError
 from uavoid.io.daa import (
+    UNCERTAINTY_COLUMNS,
     VELOCITY_STEP,
     DaaEncounter,
     advance_projected,
@@ -434,7 +435,7 @@ def flown_states(
     enc: DaaEncounter | None = None,
     *,
     period: float = 1.0,
-) -> tuple[list[str], NDArray, NDArray, NDArray]:
+) -> tuple[list[str], NDArray, NDArray, NDArray, dict[str, tuple[NDArray, str]]]:
     """A flight and its traffic as DAIDALUS records: for :func:`uavoid.io.daa.format_xyz`.
 
     At the recorded steps of DAIDALUS's updates, every ``period`` seconds
@@ -444,8 +445,10 @@ def flown_states(
     DAIDALUS file (``enc``, the encounter it was made of), each aircraft's
     recorded altitude profile (linear between its records, at its end records'
     vertical speeds beyond them; the vertical speed its records', held), which
-    the horizontal flight keeps, and the file's clock; otherwise every
-    altitude 0, the co-altitude flight uavoid judges.
+    the horizontal flight keeps, the file's clock, and the file's ``alerter``
+    and sensor-uncertainty columns (:data:`uavoid.io.daa.UNCERTAINTY_COLUMNS`,
+    SI), each aircraft's at its record nearest in time; otherwise every
+    altitude 0, the co-altitude flight uavoid judges, and no more columns.
 
     So DAIDALUS's own alerting (``DaidalusAlerting``) or ``uavoid conflicts`` can
     judge a mitigated flight: written by ``uavoid run FILE --xyz OUT``.
@@ -468,15 +471,17 @@ def flown_states(
         s (the file's clock for ``enc``).
     position, velocity : ndarray, shape (m, 1 + intruders, 3)
         East, north, up, m and m/s.
+    extras : dict of str to (ndarray of shape (m, 1 + intruders), str)
+        The file's ``alerter`` and uncertainty columns, with their units.
 
     Examples
     --------
     >>> from uavoid.io.scenario_file import load_scenario
     >>> from uavoid.sim import simulate
     >>> s = load_scenario("paper-crossing")
-    >>> names, times, position, velocity = flown_states(simulate(s, "near-optimal")[0], s)
-    >>> names, position.shape, float(np.abs(position[..., 2]).max())
-    (['ownship', 'intruder'], (186, 2, 3), 0.0)
+    >>> names, times, position, velocity, extras = flown_states(simulate(s, "near-optimal")[0], s)
+    >>> names, position.shape, float(np.abs(position[..., 2]).max()), extras
+    (['ownship', 'intruder'], (186, 2, 3), 0.0, {})
     """
     from uavoid.sim.well_clear import update_steps
 
@@ -491,6 +496,7 @@ def flown_states(
     z = [np.zeros(t.size) for _ in xy]
     vz = [np.zeros(t.size) for _ in xy]
     clock = t
+    extras: dict[str, tuple[NDArray, str]] = {}
     if enc is not None:
         clock = t + float(enc.time[0])
         own_id = int(enc.aircraft[enc.ownship[0]])
@@ -502,10 +508,34 @@ def flown_states(
             z_rec, vz_rec = enc.position[rows, 2], enc.velocity[rows, 2]
             z[k] = _altitude(row_time[rows], z_rec, vz_rec, clock)
             vz[k] = np.interp(clock, row_time[rows], vz_rec)
+        extras = _record_columns(enc, ids, clock)
     names = [own_name] + [i.name for i in scenario.intruders]
     names = [
         "_".join(re.split(r'[\s,"]+', n.strip())) or f"aircraft{k}" for k, n in enumerate(names)
     ]
     position = np.stack([np.column_stack([p, h]) for p, h in zip(xy, z, strict=True)], axis=1)
     velocity = np.stack([np.column_stack([v, h]) for v, h in zip(vxy, vz, strict=True)], axis=1)
-    return names, clock, position, velocity
+    return names, clock, position, velocity, extras
+
+
+def _record_columns(
+    enc: DaaEncounter, ids: list[int], clock: NDArray
+) -> dict[str, tuple[NDArray, str]]:
+    """The file's alerter and uncertainty columns, each aircraft's at its nearest record."""
+    std = uncertainty(enc)
+    sources: list[tuple[str, NDArray, str]] = []
+    if "alerter" in enc.extras:
+        sources.append(("alerter", enc.extras["alerter"], "none"))
+    if std is not None:
+        for j, name in enumerate(UNCERTAINTY_COLUMNS):
+            sources.append((name, std[:, j], "m/s" if name.startswith("v") else "m"))
+    row_time = enc.time[enc.step]
+    nearest = []
+    for aircraft in ids:
+        rows = np.flatnonzero(enc.aircraft == aircraft)
+        after = np.minimum(np.searchsorted(row_time[rows], clock), rows.size - 1)
+        before = np.maximum(after - 1, 0)
+        closer = np.abs(row_time[rows[before]] - clock) <= np.abs(row_time[rows[after]] - clock)
+        nearest.append(rows[np.where(closer, before, after)])
+    return {name: (np.stack([values[r] for r in nearest], axis=1), unit)
+            for name, values, unit in sources}  # fmt: skip
