@@ -328,3 +328,36 @@ def test_tcas3d_configuration(tmp_path: Path, capsys) -> None:
         assert main(["conflicts", str(H1), "--config", tcas, option, "1"]) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and f"{option} = '1'" in err
+
+
+def test_summary_of_several_files(capsys) -> None:
+    """--summary: one row per file and pair, H1.daa's figures read off DAIDALUS's gold file."""
+    files = [str(H1), str(DAIDALUS / "Scenarios" / "C0_0_120.daa")]
+    assert main(["conflicts", *files, "--summary", "--csv", "-"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    header = [cell.strip() for cell in lines[0].split(",")]
+    rows = {r[0]: dict(zip(header, r, strict=True)) for r in _split("\n".join(lines[2:]))}
+    assert set(rows) == {"H1.daa", "C0_0_120.daa"}
+    h1 = rows["H1.daa"]
+    gold = _split(GOLD.read_text())[2:]
+    times = [float(r[0]) for r in gold]
+    level = [int(r[4]) for r in gold]
+    corrective = [float(r[6].replace("infty", "inf")) == 0.0 for r in gold]  # (alert 2's)
+    first_violation = times[corrective.index(True)]
+    assert h1["Records"] == "230" and h1["Highest Alert Level"] == str(max(level))
+    assert float(h1["First Alert(2)"]) == times[next(i for i, x in enumerate(level) if x >= 2)]
+    assert float(h1["First Alert(3)"]) == times[level.index(3)] == 142.0
+    assert float(h1["First Violation"]) == first_violation == 165.0
+    assert h1["Records in Violation"] == str(sum(corrective))
+    assert float(h1["Alert Lead Time"]) == first_violation - 112.0
+    separations = [float(r[8]) for r in gold]
+    assert float(h1["Least Horizontal Separation"]) == min(separations)
+    assert float(h1["Time of Least Separation"]) == times[separations.index(min(separations))]
+    # the table, and the errors: several files without --summary, --plot with it
+    assert main(["conflicts", *files, "--summary"]) == 0
+    table = capsys.readouterr().out.splitlines()
+    assert table[2].startswith("H1.daa        Ownship") and table[3].startswith("C0_0_120.daa")
+    assert main(["conflicts", *files]) == 2
+    assert "add --summary" in capsys.readouterr().err
+    assert main(["conflicts", str(H1), "--summary", "--plot", "x.png"]) == 2
+    assert "--plot" in capsys.readouterr().err

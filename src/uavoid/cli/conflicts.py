@@ -66,6 +66,8 @@ __all__ = [
     "record_alerts",
     "register",
     "run",
+    "summary_columns",
+    "summary_rows",
     "write_csv",
 ]
 
@@ -321,14 +323,18 @@ def write_csv(
         out.write(", ".join(row) + "\n")
 
 
-def _write_table(rows: list[list[str]], out: Any, header: Sequence[tuple[str, str]]) -> None:
+def _write_table(
+    rows: list[list[str]],
+    out: Any,
+    header: Sequence[tuple[str, str]],
+    text_columns: tuple[int, ...] = (1, 2),
+) -> None:
     names = [name for name, _ in header]
     units = [unit for _, unit in header]
     rows = [row[: len(names)] for row in rows]  # (without the empty cell of no TAUMOD)
     widths = [
         max(len(names[j]), len(units[j]), *(len(r[j]) for r in rows)) for j in range(len(names))
     ]
-    text_columns = (1, 2)  # (the names; the rest, numbers, right-aligned)
 
     def line(cells: Sequence[str]) -> str:
         return "  ".join(
@@ -420,20 +426,86 @@ def _config(args: argparse.Namespace) -> DaidalusConfig:
         raise InputError(exc.message, field=option, value=getattr(args, option[2:])) from None
 
 
+def summary_columns(config: DaidalusConfig = DO_365B_NO_SUM) -> tuple[tuple[str, str], ...]:
+    """Names and units of ``uavoid conflicts --summary``'s columns, in order."""
+    alerts = tuple((f"First Alert({level})", "[s]") for level in range(1, config.max_levels + 1))
+    return (
+        ("File", ""), ("Ownship", ""), ("Traffic", ""), ("Alerter", ""), ("Records", ""),
+        ("First Time", "[s]"), ("Last Time", "[s]"), ("Highest Alert Level", ""), *alerts,
+        ("First Violation", "[s]"), ("Records in Violation", ""), ("Alert Lead Time", "[s]"),
+        ("Least Horizontal Separation", "[nmi]"), ("Time of Least Separation", "[s]"),
+        ("Vertical Separation There", "[ft]"),
+    )  # fmt: skip
+
+
+def summary_rows(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> list[list[str]]:
+    """One formatted row per aircraft pair of a file: its alerting summary.
+
+    From :func:`uavoid.conflict.summary.pair_summaries`.
+
+    "First Alert(i)" is the first record at level ``i`` or above; "First
+    Violation" the first inside alerter 1's corrective volume (its time to it
+    0; DO-365's well clear in DAIDALUS's DO-365 configurations), and the alert
+    lead time that less the first corrective alert (negative: late). Empty
+    cells: never.
+    """
+    from uavoid.conflict.summary import pair_summaries
+
+    q = _metrics(path, config)
+    enc, own, traffic = q.enc, q.own, q.traffic
+    pair = enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
+    corrective = q.to_volume[:, config.corrective_level - 1] == 0.0
+    s = pair_summaries(
+        pair, enc.time[enc.step[traffic]], q.levels, corrective, q.horizontal.separation,
+        q.vertical.separation, max_level=config.max_levels,
+        corrective_level=config.corrective_level,
+    )  # fmt: skip
+    first = {int(p): int(np.flatnonzero(pair == p)[0]) for p in s["pair"].tolist()}
+    rows = []
+    for i, p in enumerate(s["pair"].tolist()):
+        row = first[p]
+        rows.append(
+            [
+                Path(path).name, enc.names[enc.aircraft[own[row]]],
+                enc.names[enc.aircraft[traffic[row]]], str(int(q.alerter[row])),
+                str(int(s["records"][i])), format_number(s["first_time"][i]),
+                format_number(s["last_time"][i]), str(int(s["highest_level"][i])),
+                *(format_number(v) for v in s["first_alert"][i].tolist()),
+                format_number(s["first_violation"][i]), str(int(s["violation_records"][i])),
+                format_number(s["alert_lead_time"][i]),
+                format_number(s["least_separation"][i] / NMI),
+                format_number(s["least_separation_time"][i]),
+                format_number(s["vertical_separation"][i] / FT),
+            ]
+        )  # fmt: skip
+    return rows
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``uavoid conflicts``; returns the exit status."""
     config = _config(args)
+    files = list(args.file)
+    if len(files) > 1 and not args.summary:
+        raise InputError("several files are summarised only: add --summary", field="file",
+                         value=" ".join(files))  # fmt: skip
+    if args.plot and args.summary:
+        raise InputError("draws one file's records, not a summary", field="--plot",
+                         value=args.plot)  # fmt: skip
     if args.plot:  # (checked before the file is read)
         from uavoid.plot import figure_path
 
         output_path(str(figure_path(args.plot, "--plot")), "--plot")
-    metrics = _metrics(args.file, config)
-    rows = _rows(metrics)
-    if args.plot:
-        _plot(metrics, args.file, config, args.plot)
-    header = columns(config)
-    if args.csv is None:
-        _write_table(rows, sys.stdout, header)
+    if args.summary:
+        rows = [row for path in files for row in summary_rows(path, config)]
+        header = summary_columns(config)
+    else:
+        metrics = _metrics(files[0], config)
+        rows = _rows(metrics)
+        if args.plot:
+            _plot(metrics, files[0], config, args.plot)
+        header = columns(config)
+    if args.csv is None:  # (names left-aligned, numbers right-aligned)
+        _write_table(rows, sys.stdout, header, (0, 1, 2) if args.summary else (1, 2))
     elif args.csv == "-":
         write_csv(rows, sys.stdout, header)
     else:
@@ -482,7 +554,18 @@ def register(subparsers: Any) -> None:
             "replaces the configuration's value."
         ),
     )
-    parser.add_argument("file", help="a DAIDALUS .daa (lat/lon) or .xyz (sx/sy/sz) file")
+    parser.add_argument(
+        "file",
+        nargs="+",
+        help="a DAIDALUS .daa (lat/lon) or .xyz (sx/sy/sz) file (several, with --summary)",
+    )
+    parser.add_argument(
+        "--summary",
+        action="store_true",
+        help="instead of each record, one row per file and aircraft pair: records, highest "
+        "alert level, first record at each level, first in the corrective volume (loss of "
+        "well clear) and records in it, the alert lead time, least horizontal separation",
+    )
     parser.add_argument(
         "--config",
         metavar="CONF",
