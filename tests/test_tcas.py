@@ -48,6 +48,43 @@ def test_time_to_tcas_is_the_first_violation_along_the_projection(table: TcasVol
     assert np.sum(crossing & finite) > 5
 
 
+def _random_table(seed: int) -> TcasVolume:
+    """A table of 4 levels with unrelated thresholds (HMD above or below DMOD, TCOA != TAU)."""
+    rng = np.random.default_rng(seed)
+    levels = tuple(np.sort(rng.uniform(0.0, 40000.0, 3)) * FT)
+    return TcasVolume(
+        levels=levels,
+        tau=tuple(rng.uniform(0.0, 50.0, 4)),
+        tcoa=tuple(rng.uniform(0.0, 50.0, 4)),
+        dmod=tuple(rng.uniform(0.0, 1.5, 4) * NMI),
+        zthr=tuple(rng.uniform(0.0, 1200.0, 4) * FT),
+        hmd=tuple(rng.uniform(0.0, 1.5, 4) * NMI),
+        hmd_filter=bool(rng.integers(2)),
+    )
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3, 4])
+def test_time_to_tcas_on_random_tables(seed: int) -> None:
+    # the same property as above, for tables unlike TCAS II's
+    table = _random_table(seed)
+    s, v, alt, climb = _pairs(10 + seed, 200)
+    grid = np.arange(0.0, 60.0 + 1e-9, 0.05)
+    t_in = time_to_tcas(s, v, alt, climb, table, lookahead=60.0)
+    p = s[:, None, :] + v[:, None, :] * grid[None, :, None]
+    at = tcas_violation(p, v[:, None, :], alt[:, None] + climb[:, None] * grid[None, :], table)
+    first = np.where(at.any(axis=1), grid[np.argmax(at, axis=1)], np.inf)
+    finite = np.isfinite(t_in)
+    assert finite.sum() > 10
+    # (a level held for less than a grid step may hide between its points: allowed
+    # only where the grid finds nothing at all or later, never earlier)
+    assert np.all(first[finite] >= t_in[finite] - 1e-9)
+    missed = np.isfinite(t_in) & ~np.isfinite(first)
+    assert missed.sum() <= 2
+    both = finite & np.isfinite(first)
+    assert np.all(first[both] <= t_in[both] + 0.05 + 1e-9)
+    assert not np.any(np.isfinite(first) & ~finite)
+
+
 def test_the_conditions_one_by_one() -> None:
     # at 6000 ft (SL 5): RA TAU 25 s, DMOD 0.55 nmi, ZTHR 600 ft, HMD 3342 ft
     alt, closing = 6000.0 * FT, [400.0 * KT, 0.0, 0.0]
