@@ -1,6 +1,6 @@
-"""Guidance laws behind one Protocol, registered by name (``paper``, ``near-optimal``, ...)."""
+"""Guidance laws behind one Protocol, registered by name (``paper``, ``near-optimal``, ``mvp``)."""
 
-from uavoid.guidance import baselines, near_optimal, paper  # noqa: F401  (register the laws)
+from uavoid.guidance import baselines, mvp, near_optimal, paper  # noqa: F401  (register the laws)
 from uavoid.guidance.base import (
     LAWS,
     Command,
