@@ -36,8 +36,12 @@ flight is co-altitude). At each step, for every encounter:
 
 It is not time-optimal and makes no promise of keeping Rp against turning
 intruders (it projects everyone straight); it is the baseline a DAA researcher
-knows. ``u`` is the turn onto the resolution heading within a step, saturated
-at ``C``; it is never NaN.
+knows. The intruders do not resolve here (in BlueSky each aircraft resolves its
+own conflicts, so a pair shares the manoeuvre), and the speed is held (BlueSky's
+default resolves with speed and heading), so the ownship alone turns the whole
+velocity change into a heading: one overtaking from behind gets almost no turn.
+``u`` is the turn onto the resolution heading within a step, saturated at
+``C``; it is never NaN.
 """
 
 from __future__ import annotations
