@@ -63,6 +63,7 @@ __all__ = [
     "file_alerters",
     "file_errors",
     "format_number",
+    "level_names",
     "record_alerts",
     "register",
     "run",
@@ -164,6 +165,28 @@ def encounter_metrics(enc: Any, config: DaidalusConfig = DO_365B_NO_SUM) -> _Qua
     alerter = file_alerters(enc, own, traffic, config)
     alerts, levels = record_alerts(enc, own, traffic, rel_pos, rel_vel, config, alerter=alerter)
     return _Quantities(enc, own, traffic, rel_pos[:, :2], m, z, alerter, alerts, levels, config)
+
+
+LEVEL_NAMES = ("none", "preventive", "corrective", "warning")
+"""DO-365's names of the alert levels 0 to 3."""
+
+
+def level_names(config: DaidalusConfig) -> tuple[str, ...]:
+    """Names of the alert levels 0, 1, ...: DO-365's for alerters of three WCV levels.
+
+    Otherwise ``"none"``, ``"level 1"``, ... (CD3D's one level, TCAS's TA and RA).
+
+    Examples
+    --------
+    >>> level_names(DO_365B_NO_SUM)
+    ('none', 'preventive', 'corrective', 'warning')
+    """
+    do365 = config.max_levels == 3 and all(
+        isinstance(v, WcvVolume) for a in config.alerters for v in a.volumes
+    )
+    return (
+        LEVEL_NAMES if do365 else ("none", *(f"level {i}" for i in range(1, config.max_levels + 1)))
+    )
 
 
 def _thresholds(config: DaidalusConfig, enc: Any, own: np.ndarray) -> tuple[float, float]:
@@ -524,14 +547,10 @@ def _plot(q: _Quantities, path: str, config: DaidalusConfig, out: str) -> None:
 
     enc, traffic = q.enc, q.traffic
     dthr, tthr = _thresholds(config, enc, q.own)
-    do365 = config.max_levels == 3 and all(
-        isinstance(v, WcvVolume) for a in config.alerters for v in a.volumes
-    )
-    names = None if do365 else ("none", *(f"level {i}" for i in range(1, config.max_levels + 1)))
     fig = plot_conflicts(
         enc.time[enc.step[traffic]], enc.aircraft[traffic], q.rel_pos, q.horizontal,
         names=enc.names, dthr=dthr, tthr=tthr, alert_levels=q.levels,
-        **({} if names is None else {"level_names": names}),
+        level_names=level_names(config),
         title=f"{Path(path).name}: DO-365 horizontal quantities and DAIDALUS alert levels "
         f"({config.name})",
     )  # fmt: skip

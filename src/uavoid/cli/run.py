@@ -322,15 +322,11 @@ def _config_line(config: Any, encounter: Any, scenario: Any, result: Any) -> str
     The flight as :func:`uavoid.io.daa_scenario.flown_states` writes it (read as
     DAIDALUS would read that file), and the file's own flight at its records.
     """
-    from uavoid.cli.conflicts import encounter_metrics
-    from uavoid.conflict.do365 import WcvVolume
+    from uavoid.cli.conflicts import encounter_metrics, level_names
     from uavoid.io.daa import format_xyz, parse_daa
     from uavoid.io.daa_scenario import flown_states
 
-    do365 = config.max_levels == 3 and all(
-        isinstance(v, WcvVolume) for a in config.alerters for v in a.volumes
-    )
-    names = ALERT_NAMES if do365 else ("none", *(f"level {i}" for i in range(1, 10)))
+    names = level_names(config)
     flown = parse_daa(format_xyz(*flown_states(result, scenario, encounter)), source="the flight")
     judged = [_highest(encounter_metrics(flown, config))]
     if encounter is not None:
@@ -353,12 +349,11 @@ def _highest(q: Any) -> tuple[Any, Any]:
     return record_times, highest
 
 
-ALERT_NAMES = ("none", "preventive", "corrective", "warning")
-"""DO-365's names of the alert levels 0 to 3."""
-
-
-def _alerted(times: Any, levels: Any, names: Any = ALERT_NAMES) -> str:
+def _alerted(times: Any, levels: Any, names: Any = None) -> str:
     """``highest warning (from 142 s), alerted 112-205 s``, or ``none``."""
+    from uavoid.cli.conflicts import LEVEL_NAMES
+
+    names = LEVEL_NAMES if names is None else names
     top = int(levels.max(initial=0))
     if top == 0:
         return "none"
