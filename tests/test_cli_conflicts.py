@@ -357,6 +357,15 @@ def test_summary_of_several_files(capsys) -> None:
     assert main(["conflicts", *files, "--summary"]) == 0
     table = capsys.readouterr().out.splitlines()
     assert table[2].startswith("H1.daa        Ownship") and table[3].startswith("C0_0_120.daa")
+    assert table[-1] == (
+        "2 pairs, 2 in violation: alerted before 2 (lead median 54 s, least 53 s), late 0, missed 0"
+    )
+    # alerting times of 0: each level raised only once inside its volume, the corrective
+    # one at 166 s, a second after the violation began (2 of 4): a late alert
+    assert main(["conflicts", str(H1), "--summary", "--alerting-times", "0,0,0"]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == (
+        "1 pair, 1 in violation: alerted before 0, late 1, missed 0"
+    )
     assert main(["conflicts", *files]) == 2
     assert "add --summary" in capsys.readouterr().err
     assert main(["conflicts", str(H1), "--summary", "--plot", "x.png"]) == 2

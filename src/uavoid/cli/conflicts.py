@@ -69,6 +69,7 @@ __all__ = [
     "run",
     "summary_columns",
     "summary_rows",
+    "summary_totals",
     "write_csv",
 ]
 
@@ -504,6 +505,40 @@ def summary_rows(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> l
     return rows
 
 
+def summary_totals(rows: Sequence[Sequence[str]], header: Sequence[tuple[str, str]]) -> str:
+    """One line over :func:`summary_rows`' rows: violations, and alerts before, late or missed.
+
+    Of the pairs in violation: the corrective alert came *before* it with a lead
+    time >= 0, *late* with one below 0, and was *missed* where there was none.
+
+    Examples
+    --------
+    >>> cols = summary_columns()
+    >>> row = [""] * len(cols)
+    >>> at = {name: i for i, (name, _) in enumerate(cols)}
+    >>> rows = []
+    >>> for violation, lead in (("165.0", "53.0"), ("60.0", "-2.0"), ("70.0", ""), ("", "")):
+    ...     r = list(row)
+    ...     r[at["First Violation"]], r[at["Alert Lead Time"]] = violation, lead
+    ...     rows.append(r)
+    >>> print(summary_totals(rows, cols))
+    4 pairs, 3 in violation: alerted before 1 (lead median 53 s, least 53 s), late 1, missed 1
+    """
+    at = {name: i for i, (name, _) in enumerate(header)}
+    violated = [r for r in rows if r[at["First Violation"]]]
+    leads = [float(r[at["Alert Lead Time"]]) for r in violated if r[at["Alert Lead Time"]]]
+    early = sorted(x for x in leads if x >= 0.0)
+    late = sum(1 for x in leads if x < 0.0)
+    missed = len(violated) - len(leads)
+    text = f"{len(rows)} pair{'s' if len(rows) != 1 else ''}, {len(violated)} in violation"
+    if violated:
+        lead = ""
+        if early:
+            lead = f" (lead median {float(np.median(early)):.0f} s, least {early[0]:.0f} s)"
+        text += f": alerted before {len(early)}{lead}, late {late}, missed {missed}"
+    return text
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``uavoid conflicts``; returns the exit status."""
     config = _config(args)
@@ -529,6 +564,8 @@ def run(args: argparse.Namespace) -> int:
         header = columns(config)
     if args.csv is None:  # (names left-aligned, numbers right-aligned)
         _write_table(rows, sys.stdout, header, (0, 1, 2) if args.summary else (1, 2))
+        if args.summary:
+            print(summary_totals(rows, header))
     elif args.csv == "-":
         write_csv(rows, sys.stdout, header)
     else:
