@@ -13,12 +13,14 @@ starts a new batch.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
+from uavoid.errors import InputError
 from uavoid.registry import build, registrar
 
 __all__ = [
@@ -180,6 +182,27 @@ def sign_change_step(
         sign[~active] = 0
     nonzero = sign != 0
     return nonzero & (last != 0) & (sign != last), np.where(nonzero, sign, last)
+
+
+P = TypeVar("P")
+
+
+def law_params(kind: Callable[..., P], params: P | None, overrides: Mapping[str, Any]) -> P:
+    """A law's parameter set: ``params``, or one built of ``overrides`` (not both).
+
+    An error names ``params`` for an unknown keyword or for both given; the
+    parameter set itself checks the values.
+    """
+    if params is None:
+        try:
+            return kind(**overrides)
+        except TypeError as exc:
+            raise InputError(str(exc), field="params", value=sorted(overrides)) from None
+    if overrides:
+        raise InputError(
+            "give either params or keyword overrides", field="params", value=sorted(overrides)
+        )
+    return params
 
 
 def saturate(u: FloatArray, limit: FloatArray) -> FloatArray:

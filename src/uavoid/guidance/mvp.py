@@ -60,6 +60,7 @@ from uavoid.guidance.base import (
     SIDE_RIGHT,
     Command,
     Observation,
+    law_params,
     register_law,
     saturate,
 )
@@ -137,16 +138,7 @@ class MvpLaw:
     params: MvpParams
 
     def __init__(self, params: MvpParams | None = None, **overrides: Any) -> None:
-        if params is None:
-            try:
-                params = MvpParams(**overrides)
-            except TypeError as exc:
-                raise InputError(str(exc), field="params", value=sorted(overrides)) from None
-        elif overrides:
-            raise InputError(
-                "give either params or keyword overrides", field="params", value=sorted(overrides)
-            )
-        self.params = params
+        self.params = law_params(MvpParams, params, overrides)
         self.reset(0)
 
     def __repr__(self) -> str:

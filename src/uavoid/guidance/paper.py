@@ -71,6 +71,7 @@ from uavoid.guidance.base import (
     SIDE_RIGHT,
     Command,
     Observation,
+    law_params,
     register_law,
     saturate,
 )
@@ -279,16 +280,7 @@ class PaperLaw:
     params: PaperParams
 
     def __init__(self, params: PaperParams | None = None, **overrides: Any) -> None:
-        if params is None:
-            try:
-                params = PaperParams(**overrides)
-            except TypeError as exc:
-                raise InputError(str(exc), field="params", value=sorted(overrides)) from None
-        elif overrides:
-            raise InputError(
-                "give either params or keyword overrides", field="params", value=sorted(overrides)
-            )
-        self.params = params
+        self.params = law_params(PaperParams, params, overrides)
 
     def __repr__(self) -> str:
         return f"PaperLaw({self.params!r})"
