@@ -607,7 +607,8 @@ def register(subparsers: Any) -> None:
             "DAIDALUS), projected HMD, VMD, TCPA, DCPA, TCOA and TAUMOD under DAIDALUS's "
             "column names and units. The alerters and alerting logic are DAIDALUS's "
             "DO_365B_no_SUM configuration's, or those of --config; each option below "
-            "replaces the configuration's value."
+            "replaces the configuration's value. With --summary, one row per file and "
+            "aircraft pair instead, and a line over them all."
         ),
     )
     parser.add_argument(

@@ -6,7 +6,9 @@ format: a header row, a units row, then data), a figure (``--plot``: the
 encounter plane beside separation and u against time), an animated GIF
 (``--animate``) and the flight with its traffic as a DAIDALUS ``.xyz``
 encounter file, every second (``--xyz``), for DAIDALUS's own alerting or
-``uavoid conflicts``. Quantities may carry units (``--dt "0.05 s"``).
+``uavoid conflicts``; ``--config CONF`` adds a line with the DAIDALUS alerts of
+the flight so written (and of the file's own flight) under that configuration.
+Quantities may carry units (``--dt "0.05 s"``).
 """
 
 from __future__ import annotations
