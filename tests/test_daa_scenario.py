@@ -539,3 +539,24 @@ def test_the_uncertainty_columns_are_written_back(tmp_path: Path) -> None:
     assert len(pairs) == original.n_rows
     mine, theirs = np.array(pairs).T
     np.testing.assert_allclose(back[mine], std[theirs], rtol=1e-9, atol=1e-9)
+
+
+def test_format_xyz_extras() -> None:
+    names, times = ["own", "other"], [0.0, 1.0]
+    position = np.zeros((2, 2, 3))
+    position[:, 1, 0] = 1852.0
+    velocity = np.zeros((2, 2, 3))
+    extras = {"alerter": (np.ones((2, 2)), "none"), "s_EW_std": (np.full((2, 2), 3.5), "m")}
+    back = parse_daa(format_xyz(names, times, position, velocity, extras))
+    assert back.extras["alerter"].tolist() == [1.0] * 4
+    assert back.extras["s_EW_std"].tolist() == [3.5] * 4
+    for bad, field in (
+        ({"sx": (np.ones((2, 2)), "m")}, "extras"),
+        ({"bad name": (np.ones((2, 2)), "m")}, "extras"),
+        ({"x_std": (np.ones((2, 3)), "m")}, "x_std"),
+        ({"x_std": (np.full((2, 2), np.nan), "m")}, "x_std"),
+        ({"x_std": (np.ones((2, 2)), "m s")}, "x_std"),
+    ):
+        with pytest.raises(InputError) as err:
+            format_xyz(names, times, position, velocity, bad)
+        assert err.value.field == field
