@@ -29,9 +29,9 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from uavoid import __version__  # noqa: E402
-from uavoid.cli.conflicts import encounter_metrics  # noqa: E402
+from uavoid.cli.conflicts import encounter_metrics, encounter_summaries  # noqa: E402
 from uavoid.conflict.do365 import DO_365B_NO_SUM  # noqa: E402
-from uavoid.conflict.summary import pair_summaries  # noqa: E402
+from uavoid.conflict.summary import alerting_totals  # noqa: E402
 from uavoid.io.daa import format_xyz, parse_daa  # noqa: E402
 from uavoid.io.daa_config import read_daidalus_config  # noqa: E402
 from uavoid.io.daa_scenario import flown_states  # noqa: E402
@@ -41,14 +41,7 @@ from uavoid.suite import random_suite  # noqa: E402
 
 def _judge(result, scenario, config) -> dict[str, np.ndarray]:
     enc = parse_daa(format_xyz(*flown_states(result, scenario)), source=scenario.name)
-    q = encounter_metrics(enc, config)
-    pair = enc.aircraft[q.own] * len(enc.names) + enc.aircraft[q.traffic]
-    return pair_summaries(
-        pair, enc.time[enc.step[q.traffic]], q.levels,
-        q.to_volume[:, config.corrective_level - 1] == 0.0, q.horizontal.separation,
-        q.vertical.separation, max_level=config.max_levels,
-        corrective_level=config.corrective_level,
-    )  # fmt: skip
+    return encounter_summaries(encounter_metrics(enc, config))
 
 
 def main() -> None:
@@ -72,16 +65,12 @@ def main() -> None:
         batch = simulate(suite, law)
         summaries = [_judge(batch[k], s, config) for k, s in enumerate(suite)]
         highest = np.concatenate([s["highest_level"] for s in summaries])
-        violated = np.concatenate([np.isfinite(s["first_violation"]) for s in summaries])
-        lead = np.concatenate([s["alert_lead_time"] for s in summaries])
-        before = violated & (lead >= 0.0)
-        late = violated & (lead < 0.0)
-        missed = violated & ~np.isfinite(lead)
+        t = alerting_totals(summaries)
         counts = "/".join(str(int(np.sum(highest == x))) for x in range(config.max_levels + 1))
-        median = f"{np.median(lead[before]):.0f} s" if before.any() else "-"
+        median = f"{t['lead_median']:.0f} s" if t["before"] else "-"
         print(
-            f"{law:<13} {highest.size:>5} {counts:>26} {int(violated.sum()):>12} "
-            f"{int(before.sum()):>6} {int(late.sum()):>4} {int(missed.sum()):>6} {median:>11} "
+            f"{law:<13} {t['pairs']:>5} {counts:>26} {t['in_violation']:>12} "
+            f"{t['before']:>6} {t['late']:>4} {t['missed']:>6} {median:>11} "
             f"{time.perf_counter() - start:>6.0f}s"
         )
 

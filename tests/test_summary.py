@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uavoid.conflict.summary import SUMMARY_FIELDS, pair_summaries
+from uavoid.conflict.summary import SUMMARY_FIELDS, alerting_totals, pair_summaries
 from uavoid.errors import InputError
 
 
@@ -20,6 +20,7 @@ def test_pairs_in_order_of_first_record_and_late_alerts() -> None:
     )  # fmt: skip
     assert set(s) == {"pair", *SUMMARY_FIELDS}
     assert s["pair"].tolist() == [5, 2] and s["records"].tolist() == [2, 3]
+    assert s["first_record"].tolist() == [0, 1]
     assert s["highest_level"].tolist() == [0, 2]
     assert np.isnan(s["first_alert"][0]).all() and np.isnan(s["first_violation"][0])
     assert s["first_alert"][1].tolist()[:2] == [1.0, 3.0] and np.isnan(s["first_alert"][1, 2])
@@ -47,3 +48,14 @@ def test_bad_inputs_name_their_field() -> None:
     with pytest.raises(InputError) as err:
         pair_summaries(**good, max_level=3, corrective_level=4)
     assert err.value.field == "corrective_level"
+
+
+def test_totals_over_several_summaries() -> None:
+    nan = float("nan")
+    one = {"first_violation": np.array([5.0, nan]), "alert_lead_time": np.array([3.0, nan])}
+    two = {"first_violation": np.array([8.0]), "alert_lead_time": np.array([1.0])}
+    t = alerting_totals([one, two])
+    assert (t["pairs"], t["in_violation"], t["before"], t["late"], t["missed"]) == (3, 2, 2, 0, 0)
+    assert (t["lead_median"], t["lead_least"]) == (2.0, 1.0)
+    empty = alerting_totals([])
+    assert empty["pairs"] == 0 and np.isnan(empty["lead_median"])

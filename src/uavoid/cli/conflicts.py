@@ -60,6 +60,7 @@ __all__ = [
     "columns",
     "conflict_rows",
     "encounter_metrics",
+    "encounter_summaries",
     "file_alerters",
     "file_errors",
     "format_number",
@@ -202,6 +203,11 @@ def _thresholds(config: DaidalusConfig, enc: Any, own: np.ndarray) -> tuple[floa
     return volume.dthr, volume.tthr
 
 
+def _pair_ids(enc: Any, own: np.ndarray, traffic: np.ndarray) -> np.ndarray:
+    """An id of each row's aircraft pair (ownship, traffic aircraft)."""
+    return enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
+
+
 def record_alerts(
     enc: Any,
     own: np.ndarray,
@@ -219,7 +225,7 @@ def record_alerts(
     pair (ownship, traffic aircraft) filtered on its own records; ``alerter`` is
     each row's (:func:`file_alerters`) or one for all.
     """
-    pair = enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
+    pair = _pair_ids(enc, own, traffic)
     times = enc.time[enc.step[traffic]]
     sum_volumes = any(v.sum for a in config.alerters for v in a.volumes)
     errors = file_errors(enc, own, traffic, rel_pos, config) if sum_volumes else None
@@ -462,35 +468,44 @@ def summary_columns(config: DaidalusConfig = DO_365B_NO_SUM) -> tuple[tuple[str,
     )  # fmt: skip
 
 
-def summary_rows(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> list[list[str]]:
-    """One formatted row per aircraft pair of a file: its alerting summary.
+def encounter_summaries(q: _Quantities) -> dict[str, np.ndarray]:
+    """The alerting summary of each aircraft pair of an encounter's quantities.
 
-    From :func:`uavoid.conflict.summary.pair_summaries`.
-
-    "First Alert(i)" is the first record at level ``i`` or above; "First
-    Violation" the first inside alerter 1's corrective volume (its time to it
-    0; DO-365's well clear in DAIDALUS's DO-365 configurations), and the alert
-    lead time that less the first corrective alert (negative: late). Empty
-    cells: never.
+    :func:`uavoid.conflict.summary.pair_summaries` of :func:`encounter_metrics`:
+    "in violation" is inside alerter 1's corrective volume (its time to it 0;
+    DO-365's well clear in DAIDALUS's DO-365 configurations).
     """
     from uavoid.conflict.summary import pair_summaries
 
-    q = _metrics(path, config)
-    enc, own, traffic = q.enc, q.own, q.traffic
-    pair = enc.aircraft[own] * len(enc.names) + enc.aircraft[traffic]
+    enc, config = q.enc, q.config
     corrective = q.to_volume[:, config.corrective_level - 1] == 0.0
-    s = pair_summaries(
-        pair, enc.time[enc.step[traffic]], q.levels, corrective, q.horizontal.separation,
-        q.vertical.separation, max_level=config.max_levels,
+    return pair_summaries(
+        _pair_ids(enc, q.own, q.traffic), enc.time[enc.step[q.traffic]], q.levels, corrective,
+        q.horizontal.separation, q.vertical.separation, max_level=config.max_levels,
         corrective_level=config.corrective_level,
     )  # fmt: skip
-    first = {int(p): int(np.flatnonzero(pair == p)[0]) for p in s["pair"].tolist()}
+
+
+def summary_rows(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> list[list[str]]:
+    """One formatted row per aircraft pair of a file: its alerting summary.
+
+    From :func:`encounter_summaries`. "First Alert(i)" is the first record at
+    level ``i`` or above; "First Violation" the first inside the corrective
+    volume, and the alert lead time that less the first corrective alert
+    (negative: late). Empty cells: never.
+    """
+    q = _metrics(path, config)
+    return _summary_rows(q, encounter_summaries(q), Path(path).name)
+
+
+def _summary_rows(q: _Quantities, s: dict[str, np.ndarray], file: str) -> list[list[str]]:
+    """:func:`summary_rows` of a file's quantities and summaries."""
+    enc, own, traffic = q.enc, q.own, q.traffic
     rows = []
-    for i, p in enumerate(s["pair"].tolist()):
-        row = first[p]
+    for i, row in enumerate(s["first_record"].tolist()):
         rows.append(
             [
-                Path(path).name, enc.names[enc.aircraft[own[row]]],
+                file, enc.names[enc.aircraft[own[row]]],
                 enc.names[enc.aircraft[traffic[row]]], str(int(q.alerter[row])),
                 str(int(s["records"][i])), format_number(s["first_time"][i]),
                 format_number(s["last_time"][i]), str(int(s["highest_level"][i])),
@@ -505,37 +520,28 @@ def summary_rows(path: str | Path, config: DaidalusConfig = DO_365B_NO_SUM) -> l
     return rows
 
 
-def summary_totals(rows: Sequence[Sequence[str]], header: Sequence[tuple[str, str]]) -> str:
-    """One line over :func:`summary_rows`' rows: violations, and alerts before, late or missed.
+def summary_totals(summaries: list[dict[str, np.ndarray]]) -> str:
+    """One line over the pairs of :func:`encounter_summaries` (of one or more files).
 
-    Of the pairs in violation: the corrective alert came *before* it with a lead
-    time >= 0, *late* with one below 0, and was *missed* where there was none.
+    :func:`uavoid.conflict.summary.alerting_totals`, in words.
 
     Examples
     --------
-    >>> cols = summary_columns()
-    >>> row = [""] * len(cols)
-    >>> at = {name: i for i, (name, _) in enumerate(cols)}
-    >>> rows = []
-    >>> for violation, lead in (("165.0", "53.0"), ("60.0", "-2.0"), ("70.0", ""), ("", "")):
-    ...     r = list(row)
-    ...     r[at["First Violation"]], r[at["Alert Lead Time"]] = violation, lead
-    ...     rows.append(r)
-    >>> print(summary_totals(rows, cols))
+    >>> nan = float("nan")
+    >>> s = {"first_violation": np.array([165.0, 60.0, 70.0, nan]),
+    ...      "alert_lead_time": np.array([53.0, -2.0, nan, nan])}
+    >>> print(summary_totals([s]))
     4 pairs, 3 in violation: alerted before 1 (lead median 53 s, least 53 s), late 1, missed 1
     """
-    at = {name: i for i, (name, _) in enumerate(header)}
-    violated = [r for r in rows if r[at["First Violation"]]]
-    leads = [float(r[at["Alert Lead Time"]]) for r in violated if r[at["Alert Lead Time"]]]
-    early = sorted(x for x in leads if x >= 0.0)
-    late = sum(1 for x in leads if x < 0.0)
-    missed = len(violated) - len(leads)
-    text = f"{len(rows)} pair{'s' if len(rows) != 1 else ''}, {len(violated)} in violation"
-    if violated:
+    from uavoid.conflict.summary import alerting_totals
+
+    t = alerting_totals(summaries)
+    text = f"{t['pairs']} pair{'s' if t['pairs'] != 1 else ''}, {t['in_violation']} in violation"
+    if t["in_violation"]:
         lead = ""
-        if early:
-            lead = f" (lead median {float(np.median(early)):.0f} s, least {early[0]:.0f} s)"
-        text += f": alerted before {len(early)}{lead}, late {late}, missed {missed}"
+        if t["before"]:
+            lead = f" (lead median {t['lead_median']:.0f} s, least {t['lead_least']:.0f} s)"
+        text += f": alerted before {t['before']}{lead}, late {t['late']}, missed {t['missed']}"
     return text
 
 
@@ -553,8 +559,13 @@ def run(args: argparse.Namespace) -> int:
         from uavoid.plot import figure_path
 
         output_path(str(figure_path(args.plot, "--plot")), "--plot")
+    summaries = []
     if args.summary:
-        rows = [row for path in files for row in summary_rows(path, config)]
+        rows = []
+        for path in files:
+            q = _metrics(path, config)
+            summaries.append(encounter_summaries(q))
+            rows += _summary_rows(q, summaries[-1], Path(path).name)
         header = summary_columns(config)
     else:
         metrics = _metrics(files[0], config)
@@ -565,7 +576,7 @@ def run(args: argparse.Namespace) -> int:
     if args.csv is None:  # (names left-aligned, numbers right-aligned)
         _write_table(rows, sys.stdout, header, (0, 1, 2) if args.summary else (1, 2))
         if args.summary:
-            print(summary_totals(rows, header))
+            print(summary_totals(summaries))
     elif args.csv == "-":
         write_csv(rows, sys.stdout, header)
     else:

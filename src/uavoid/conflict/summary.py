@@ -18,9 +18,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from uavoid.errors import InputError
 
-__all__ = ["SUMMARY_FIELDS", "pair_summaries"]
+__all__ = ["SUMMARY_FIELDS", "alerting_totals", "pair_summaries"]
 
 SUMMARY_FIELDS = (
+    "first_record",
     "records",
     "first_time",
     "last_time",
@@ -68,8 +69,8 @@ def pair_summaries(
     -------
     dict of str to ndarray
         One entry per pair, in order of their first records: ``pair``, and
-        :data:`SUMMARY_FIELDS`: ``records`` (count), ``first_time`` and
-        ``last_time`` (s), ``highest_level``, ``first_alert`` (shape
+        :data:`SUMMARY_FIELDS`: ``first_record`` (its index), ``records``
+        (count), ``first_time`` and ``last_time`` (s), ``highest_level``, ``first_alert`` (shape
         ``(pairs, max_level)``: s of the first record at each level or above,
         NaN if none), ``first_violation`` (s, NaN if none),
         ``violation_records``, ``alert_lead_time`` (first violation less the
@@ -108,10 +109,12 @@ def pair_summaries(
     if lv.dtype.kind not in "iu" or np.any((lv < 0) | (lv > max_level)):
         raise InputError(f"expected integers 0 to {max_level}", field="levels")
     _, first_rows = np.unique(p, return_index=True)
-    order = p[np.sort(first_rows)]
+    first_rows = np.sort(first_rows)
+    order = p[first_rows]
     n = order.size
     out: dict[str, NDArray] = {
         "pair": order,
+        "first_record": first_rows,
         "records": np.zeros(n, dtype=np.int64),
         "first_time": np.full(n, np.nan),
         "last_time": np.full(n, np.nan),
@@ -146,3 +149,45 @@ def pair_summaries(
         out["least_separation_time"][i] = tr[least]
         out["vertical_separation"][i] = vsep[rows][least]
     return out
+
+
+def alerting_totals(summaries: list[dict[str, NDArray]]) -> dict[str, float]:
+    """Totals over the pairs of :func:`pair_summaries` results (of one or more files).
+
+    Of the pairs in violation, the corrective alert came *before* it with a
+    lead time >= 0, *late* with one below 0, and was *missed* where there was none.
+
+    Returns
+    -------
+    dict of str to float
+        ``pairs``, ``in_violation``, ``before``, ``late``, ``missed`` (counts),
+        ``lead_median`` and ``lead_least`` (s, of the pairs alerted before; NaN
+        without any).
+
+    Examples
+    --------
+    >>> nan = float("nan")
+    >>> s = {"first_violation": np.array([165.0, 60.0, 70.0, nan]),
+    ...      "alert_lead_time": np.array([53.0, -2.0, nan, nan])}
+    >>> t = alerting_totals([s])
+    >>> [t[k] for k in ("pairs", "in_violation", "before", "late", "missed", "lead_median")]
+    [4, 3, 1, 1, 1, 53.0]
+    """
+    if summaries:
+        violated = np.concatenate([np.isfinite(s["first_violation"]) for s in summaries])
+        lead = np.concatenate([s["alert_lead_time"] for s in summaries])
+    else:
+        violated, lead = np.zeros(0, dtype=bool), np.zeros(0)
+    with np.errstate(invalid="ignore"):
+        before = violated & (lead >= 0.0)
+        late = violated & (lead < 0.0)
+    early = lead[before]
+    return {
+        "pairs": int(violated.size),
+        "in_violation": int(violated.sum()),
+        "before": int(before.sum()),
+        "late": int(late.sum()),
+        "missed": int((violated & ~np.isfinite(lead)).sum()),
+        "lead_median": float(np.median(early)) if early.size else float("nan"),
+        "lead_least": float(early.min()) if early.size else float("nan"),
+    }
