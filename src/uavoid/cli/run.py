@@ -306,9 +306,7 @@ def _daa_lines(enc: Any, scenario: Any, result: Any) -> list[str]:
     at = at + float(enc.time[0])
     config = DO_365B_NO_SUM.overridden(dthr=dthr)  # (alerter 1, as the flight's)
     _, file_levels = record_alerts(enc, own, traffic, rel_pos, rel_vel, config, alerter=1)
-    record_times, slot = np.unique(times, return_inverse=True)
-    highest = np.zeros(record_times.size, dtype=np.int64)
-    np.maximum.at(highest, slot, file_levels)
+    record_times, highest = _highest(times, file_levels)
     return [
         f"{'well clear':<21} {flown} (DO-365 horizontal, DTHR = Rp, TTHR {TTHR_PHASE_I:g} s); "
         f"the file's flight: {record}",
@@ -330,9 +328,8 @@ def _config_line(config: Any, encounter: Any, scenario: Any, result: Any) -> str
 
     names = level_names(config)
     flown = parse_daa(format_xyz(*flown_states(result, scenario, encounter)), source="the flight")
-    judged = [_highest(encounter_metrics(flown, config))]
-    if encounter is not None:
-        judged.append(_highest(encounter_metrics(encounter, config)))
+    encounters = [flown] if encounter is None else [flown, encounter]
+    judged = [_highest_of(encounter_metrics(enc, config)) for enc in encounters]
     text = [_alerted(times, levels, names) for times, levels in judged]
     line = (
         f"{'alerts, ' + config.name:<21} {text[0]} (3-D, the flight as DAIDALUS records, every 1 s)"
@@ -340,14 +337,18 @@ def _config_line(config: Any, encounter: Any, scenario: Any, result: Any) -> str
     return line + (f"; the file's flight: {text[1]}" if len(text) > 1 else "")
 
 
-def _highest(q: Any) -> tuple[Any, Any]:
-    """Each record time's highest alert level over the traffic."""
+def _highest_of(q: Any) -> tuple[Any, Any]:
+    """Each record time's highest alert level over an encounter's traffic (its metrics)."""
+    return _highest(q.enc.time[q.enc.step[q.traffic]], q.levels)
+
+
+def _highest(times: Any, levels: Any) -> tuple[Any, Any]:
+    """The record times, and each one's highest alert level over the traffic."""
     import numpy as np
 
-    times = q.enc.time[q.enc.step[q.traffic]]
     record_times, slot = np.unique(times, return_inverse=True)
     highest = np.zeros(record_times.size, dtype=np.int64)
-    np.maximum.at(highest, slot, q.levels)
+    np.maximum.at(highest, slot, levels)
     return record_times, highest
 
 
