@@ -184,6 +184,13 @@ def sign_change_step(
     return nonzero & (last != 0) & (sign != last), np.where(nonzero, sign, last)
 
 
+def goal_bearing(obs: Observation) -> FloatArray:
+    """The bearing of each goal from the ownship, rad; its heading where it is on the goal."""
+    d = obs.goal - obs.position
+    on_goal = (d[:, 0] == 0.0) & (d[:, 1] == 0.0)
+    return np.where(on_goal, obs.heading, np.arctan2(d[:, 1], d[:, 0]))
+
+
 P = TypeVar("P")
 
 

@@ -16,7 +16,14 @@ import numpy as np
 
 from uavoid.angles import wrap_pi
 from uavoid.errors import InputError
-from uavoid.guidance.base import SIDE_NONE, Command, Observation, register_law, saturate
+from uavoid.guidance.base import (
+    SIDE_NONE,
+    Command,
+    Observation,
+    goal_bearing,
+    register_law,
+    saturate,
+)
 
 __all__ = ["GoalLaw"]
 
@@ -54,10 +61,7 @@ class GoalLaw:
 
         An encounter at its goal point (bearing undefined) gets ``u = 0``.
         """
-        d = obs.goal - obs.position
-        bearing = np.arctan2(d[:, 1], d[:, 0])
-        error = np.where((d[:, 0] != 0.0) | (d[:, 1] != 0.0), wrap_pi(bearing - obs.heading), 0.0)
-        u = saturate(error / obs.dt, obs.max_turn_rate)
+        u = saturate(wrap_pi(goal_bearing(obs) - obs.heading) / obs.dt, obs.max_turn_rate)
         n = obs.n_encounters
         return Command(
             turn_rate=u,

@@ -60,6 +60,7 @@ from uavoid.guidance.base import (
     SIDE_RIGHT,
     Command,
     Observation,
+    goal_bearing,
     law_params,
     register_law,
     saturate,
@@ -162,10 +163,7 @@ class MvpLaw:
         if obs.t >= self._last_update + self.params.update_s - 1e-9 * max(1.0, abs(obs.t)):
             self._update(obs)
             self._last_update = obs.t
-        goal = obs.goal - obs.position
-        at_goal = (goal[:, 0] == 0.0) & (goal[:, 1] == 0.0)
-        to_goal = np.where(at_goal, obs.heading, np.arctan2(goal[:, 1], goal[:, 0]))
-        target = np.where(self._mode == 0, to_goal, self._target)
+        target = np.where(self._mode == 0, goal_bearing(obs), self._target)
         u = saturate(wrap_pi(target - obs.heading) / obs.dt, obs.max_turn_rate)
         resolving = self._mode != 0
         side = np.where(
