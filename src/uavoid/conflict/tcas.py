@@ -213,13 +213,14 @@ def tcas_violation(
     s, v, (alt,) = _checked(rel_pos, rel_vel, volume, own_altitude=own_altitude)
     tau, tcoa, dmod, zthr, hmd = _table(volume, volume.sensitivity_level(alt) - 1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        h_in, h_out = _horizontal(s, v, tau, dmod)
+        plane = _plane(s, v)
+        h_in, h_out = _horizontal(plane, tau, dmod)
         horizontal = (h_in <= 0.0) & (h_out >= 0.0)
         v_in, v_out = _vertical(s[..., 2], v[..., 2], tcoa, zthr)
         vertical = (v_in <= 0.0) & (v_out >= 0.0)
         ok = horizontal & vertical
         if volume.hmd_filter:
-            ok &= _filter_end(s, v, hmd) >= 0.0
+            ok &= _filter_end(plane, hmd) >= 0.0
     return np.asarray(_scalar(ok), dtype=bool)
 
 
@@ -286,6 +287,7 @@ def time_to_tcas(
     first = volume.sensitivity_level(alt) - 1
     bounds = np.concatenate([[-np.inf], volume.levels, [np.inf]])
     entry = np.full(first.shape, np.inf)
+    plane = _plane(s, v)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         level_still = climb == 0.0
         safe_climb = np.where(level_still, 1.0, climb)
@@ -298,17 +300,36 @@ def time_to_tcas(
                 level_still, np.where(first == index, np.inf, -np.inf), np.fmax(ta, tb)
             )
             tau, tcoa, dmod, zthr, hmd = _table(volume, index)
-            h_in, h_out = _horizontal(s, v, tau, dmod)
+            h_in, h_out = _horizontal(plane, tau, dmod)
             v_in, v_out = _vertical(s[..., 2], v[..., 2], tcoa, zthr)
             start = np.maximum(np.maximum(np.maximum(w_in, 0.0), h_in), v_in)
             end = np.minimum(np.minimum(np.minimum(w_out, lookahead), h_out), v_out)
             if volume.hmd_filter:
-                end = np.minimum(end, _filter_end(s, v, hmd))
+                end = np.minimum(end, _filter_end(plane, hmd))
             entry = np.where(start < end, np.minimum(entry, start), entry)
     return _scalar(np.where(now, 0.0, entry))
 
 
-def _horizontal(s: NDArray, v: NDArray, tau: ArrayLike, dmod: ArrayLike) -> tuple[NDArray, NDArray]:
+def _plane(s: NDArray, v: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+    """``|s|^2``, ``s . v`` and ``|v|^2`` of the horizontal relative states."""
+    sx, sy, vx, vy = s[..., 0], s[..., 1], v[..., 0], v[..., 1]
+    return sx * sx + sy * sy, sx * vx + sy * vy, vx * vx + vy * vy
+
+
+def _exit(plane: tuple[NDArray, NDArray, NDArray], r2: NDArray) -> tuple[NDArray, NDArray]:
+    """When the projection leaves the circle of squared radius ``r2`` (NaN: it misses it).
+
+    Also the circle's ``Delta`` (a quarter of the discriminant): >= 0 where it meets it.
+    """
+    ss, sv, vv = plane
+    safe_vv = np.where(vv > 0.0, vv, 1.0)
+    delta = sv * sv - vv * (ss - r2)
+    return (-sv + np.sqrt(np.where(delta >= 0.0, delta, np.nan))) / safe_vv, delta
+
+
+def _horizontal(
+    plane: tuple[NDArray, NDArray, NDArray], tau: ArrayLike, dmod: ArrayLike
+) -> tuple[NDArray, NDArray]:
     """The interval of time the horizontal condition holds on (NaN bounds: never).
 
     Within DMOD, or closing with ``(DMOD^2 - r^2) / (r r') <= TAU``, i.e.
@@ -316,14 +337,12 @@ def _horizontal(s: NDArray, v: NDArray, tau: ArrayLike, dmod: ArrayLike) -> tupl
     the closest approach: from q's first root until the range leaves DMOD (or
     q's second root, if the projection misses DMOD).
     """
-    sx, sy, vx, vy = s[..., 0], s[..., 1], v[..., 0], v[..., 1]
-    ss, sv, vv = sx * sx + sy * sy, sx * vx + sy * vy, vx * vx + vy * vy
+    ss, sv, vv = plane
     d2 = np.asarray(dmod) ** 2
     moving = vv > 0.0
     safe_vv = np.where(moving, vv, 1.0)
     inside = ss <= d2
-    delta = sv * sv - vv * (ss - d2)  # (a quarter of the discriminant of |s + v t| = DMOD)
-    d_exit = (-sv + np.sqrt(np.where(delta >= 0.0, delta, np.nan))) / safe_vv
+    d_exit, delta = _exit(plane, d2)
     b = 2.0 * sv + tau * vv
     c = ss + tau * sv - d2
     disc = b * b - 4.0 * vv * c
@@ -355,14 +374,10 @@ def _vertical(
     return z_in, z_out
 
 
-def _filter_end(s: NDArray, v: NDArray, hmd: ArrayLike) -> NDArray:
+def _filter_end(plane: tuple[NDArray, NDArray, NDArray], hmd: ArrayLike) -> NDArray:
     """Until when the projection still passes within HMD ahead (-inf: never; inf: always)."""
-    sx, sy, vx, vy = s[..., 0], s[..., 1], v[..., 0], v[..., 1]
-    ss, sv, vv = sx * sx + sy * sy, sx * vx + sy * vy, vx * vx + vy * vy
+    ss, _, vv = plane
     h2 = np.asarray(hmd) ** 2
-    moving = vv > 0.0
-    safe_vv = np.where(moving, vv, 1.0)
-    delta = sv * sv - vv * (ss - h2)
-    h_exit = (-sv + np.sqrt(np.where(delta >= 0.0, delta, np.nan))) / safe_vv
+    h_exit, delta = _exit(plane, h2)
     passes = np.where(delta >= 0.0, h_exit, -np.inf)
-    return np.where(moving, passes, np.where(ss <= h2, np.inf, -np.inf))
+    return np.where(vv > 0.0, passes, np.where(ss <= h2, np.inf, -np.inf))
