@@ -66,7 +66,10 @@ def test_sum_configurations(name: str, alerters: int) -> None:
 def test_cd3d_is_a_cylinder() -> None:
     config = read_daidalus_config(CONFIGURATIONS / "CD3D.conf")
     cylinder = CylinderVolume(5.0 * NMI, 1000.0 * FT)
-    assert config.alerters == (Alerter("CD3D", (cylinder,), (180.0,)),)
+    assert config.alerters == (Alerter("CD3D", (cylinder,), (180.0,), ("NEAR",)),)
+    # instantaneous bands (no turn rate, no bank angle), recovery out of 5 nmi, 1000 ft
+    assert config.bands.turn_rate == 0.0 and config.bands.bank_angle == 0.0
+    assert config.bands.min_horizontal_recovery == 5.0 * NMI
     assert config.logic == AlertingLogic(m_of_n=(0, 0), hysteresis_time=0.0, persistence_time=0.0)
     assert config.corrective_level == 1 and config.ownship_centric and not config.has_taumod
 

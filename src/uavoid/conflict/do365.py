@@ -58,7 +58,7 @@ from uavoid.conflict.sum import SumErrors, SumParameters, time_to_wcv_sum
 from uavoid.conflict.tcas import TcasVolume, time_to_tcas
 from uavoid.errors import InputError
 from uavoid.scenario import MAX_LENGTH
-from uavoid.units import FT, NMI
+from uavoid.units import DEG, FT, NMI
 
 __all__ = [
     "ALERTING_M_OF_N",
@@ -66,6 +66,7 @@ __all__ = [
     "DMOD_PHASE_I",
     "DO_365B_NO_SUM",
     "DO_365_LOGIC",
+    "DO_365_REGIONS",
     "DO_365_SUM_PARAMETERS",
     "DWC_NON_COOP",
     "DWC_PHASE_I",
@@ -73,10 +74,12 @@ __all__ = [
     "HYSTERESIS_TIME",
     "LOOKAHEAD",
     "PERSISTENCE_TIME",
+    "REGIONS",
     "TTHR_PHASE_I",
     "ZTHR_ALERTS",
     "Alerter",
     "AlertingLogic",
+    "BandsParameters",
     "CylinderVolume",
     "DaidalusConfig",
     "HorizontalMetrics",
@@ -500,6 +503,22 @@ def _time_to_wcv(
     s: NDArray, v: NDArray, dthr: float, zthr: float, tthr: float, tcoa: float, lookahead: float
 ) -> NDArray:
     """:func:`time_to_wcv` of checked arrays."""
+    h_z_in, end = _wcv_interval(s, v, dthr, zthr, tthr, tcoa)
+    with np.errstate(invalid="ignore"):
+        start = np.maximum(h_z_in, 0.0)
+        ok = (start <= end) & (start <= lookahead)
+    return _scalar(np.where(ok, start, np.inf))
+
+
+def _wcv_interval(
+    s: NDArray, v: NDArray, dthr: float, zthr: float, tthr: float, tcoa: float
+) -> tuple[NDArray, NDArray]:
+    """The closed interval of times (from now, unbounded) in the WCV volume, NaN if none.
+
+    The straight projection is in the volume exactly from the first time to the
+    second (when the first is not after it; either may be infinite, the first
+    negative): the interval :func:`time_to_wcv` clips to ``[0, lookahead]``.
+    """
     s, v = np.broadcast_arrays(s, v)
     sx, sy, sz = s[..., 0], s[..., 1], s[..., 2]
     vx, vy, vz = v[..., 0], v[..., 1], v[..., 2]
@@ -532,11 +551,7 @@ def _time_to_wcv(
     if tcoa > 0.0:
         z_in = np.where(still, z_in, np.minimum(z_in, -sz / safe_vz - tcoa))
     z_out = np.where(still, np.where(np.abs(sz) <= zthr, np.inf, np.nan), np.maximum(za, zb))
-    with np.errstate(invalid="ignore"):
-        start = np.maximum(np.maximum(h_in, z_in), 0.0)
-        end = np.minimum(h_out, z_out)
-        ok = (start <= end) & (start <= lookahead)
-    return _scalar(np.where(ok, start, np.inf))
+    return np.maximum(h_in, z_in), np.minimum(h_out, z_out)
 
 
 def time_to_cylinder(
@@ -597,6 +612,14 @@ def time_to_cylinder(
 
 def _time_to_cylinder(s: NDArray, v: NDArray, d: float, h: float, lookahead: float) -> NDArray:
     """:func:`time_to_cylinder` of checked arrays."""
+    h_z_in, h_z_out = _cylinder_interval(s, v, d, h)
+    start = np.maximum(h_z_in, 0.0)
+    end = np.minimum(h_z_out, lookahead)
+    return _scalar(np.where(start < end, start, np.inf))
+
+
+def _cylinder_interval(s: NDArray, v: NDArray, d: float, h: float) -> tuple[NDArray, NDArray]:
+    """The open interval of times (from now, unbounded) inside the cylinder, NaN if none."""
     s, v = np.broadcast_arrays(s, v)
     sx, sy, sz = s[..., 0], s[..., 1], s[..., 2]
     vx, vy, vz = v[..., 0], v[..., 1], v[..., 2]
@@ -617,9 +640,7 @@ def _time_to_cylinder(s: NDArray, v: NDArray, d: float, h: float, lookahead: flo
     level = np.abs(sz) < h
     z_in = np.where(still, np.where(level, -np.inf, np.nan), np.minimum(za, zb))
     z_out = np.where(still, np.where(level, np.inf, np.nan), np.maximum(za, zb))
-    start = np.maximum(np.maximum(h_in, z_in), 0.0)
-    end = np.minimum(np.minimum(h_out, z_out), lookahead)
-    return _scalar(np.where(start < end, start, np.inf))
+    return np.maximum(h_in, z_in), np.minimum(h_out, z_out)
 
 
 @dataclass(frozen=True)
@@ -960,11 +981,17 @@ class Alerter:
         Of levels 1, 2, ... (1 preventive, 2 corrective, 3 warning in DO-365).
     alerting_times : tuple of float
         s, one per level: a level is raised when its volume is entered within it.
+    regions : tuple of str, or None
+        DAIDALUS's bands region of each level (:data:`REGIONS`: ``NONE``,
+        ``FAR``, ``MID`` or ``NEAR``; DO-365's are ``NONE``, ``MID``, ``NEAR``),
+        which the direction bands need (:mod:`uavoid.conflict.bands`); None
+        where not known (the alerting does not use them).
     """
 
     name: str
     volumes: tuple[Volume, ...]
     alerting_times: tuple[float, ...]
+    regions: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         volumes = tuple(self.volumes)
@@ -983,6 +1010,106 @@ class Alerter:
             )
         object.__setattr__(self, "volumes", volumes)
         object.__setattr__(self, "alerting_times", tuple(at.tolist()))
+        if self.regions is not None:
+            regions = tuple(self.regions)
+            if len(regions) != len(volumes) or not all(
+                isinstance(r, str) and r in REGIONS for r in regions
+            ):
+                raise InputError(
+                    f"expected {len(volumes)} of {', '.join(REGIONS)}, one per level",
+                    field="regions",
+                    value=self.regions,
+                )
+            object.__setattr__(self, "regions", regions)
+
+    def level_of_region(self, region: str) -> int:
+        """The first level (1-based) whose region is ``region``, 0 if none (DAIDALUS's
+        ``alertLevelForRegion``)."""
+        if self.regions is None:
+            raise InputError(
+                f"alerter {self.name} has no regions (needed for bands)", field="regions"
+            )
+        return self.regions.index(region) + 1 if region in self.regions else 0
+
+
+REGIONS = ("NONE", "FAR", "MID", "NEAR")
+"""DAIDALUS's bands regions of an alert level, least severe first."""
+DO_365_REGIONS = ("NONE", "MID", "NEAR")
+"""The regions of DO-365's alert levels 1, 2, 3 in DAIDALUS's configurations (a
+preventive alert has no bands)."""
+
+
+@dataclass(frozen=True)
+class BandsParameters:
+    """DAIDALUS's parameters of its horizontal direction bands, SI (DO_365B_no_SUM's).
+
+    Attributes
+    ----------
+    turn_rate : float
+        ``turn_rate``, rad/s: the ownship turns at it onto each direction.
+    bank_angle : float
+        ``bank_angle``, rad: used for the turn rate where ``turn_rate`` is 0
+        (``g tan(bank) / ground speed``); with both 0 the bands are instantaneous.
+    step : float
+        ``step_hdir``, rad: the directions' granularity.
+    left, right : float
+        ``left_hdir``, ``right_hdir``, rad: how far from the current track, 0 to pi.
+    recovery : bool
+        ``recovery_hdir``: recovery bands where the corrective region saturates.
+    min_horizontal_recovery, min_vertical_recovery : float
+        m: the cylinder a recovery manoeuvre keeps out of.
+    recovery_stability_time : float
+        s, added to the time of recovery found.
+    ca_bands : bool
+        ``ca_bands``: shrink the recovery cylinder by ``ca_factor`` until a
+        recovery is found or it reaches the NMAC cylinder.
+    ca_factor : float
+        0 < ``ca_factor`` < 1.
+    horizontal_nmac, vertical_nmac : float
+        m: the near-mid-air-collision cylinder.
+    """
+
+    turn_rate: float = 3.0 * DEG
+    bank_angle: float = 0.0
+    step: float = 1.0 * DEG
+    left: float = math.pi
+    right: float = math.pi
+    recovery: bool = True
+    min_horizontal_recovery: float = 0.66 * NMI
+    min_vertical_recovery: float = 450.0 * FT
+    recovery_stability_time: float = 3.0
+    ca_bands: bool = True
+    ca_factor: float = 0.1
+    horizontal_nmac: float = 500.0 * FT
+    vertical_nmac: float = 100.0 * FT
+
+    def __post_init__(self) -> None:
+        for name in ("turn_rate", "bank_angle", "min_horizontal_recovery",
+                     "min_vertical_recovery", "recovery_stability_time", "horizontal_nmac",
+                     "vertical_nmac"):  # fmt: skip
+            value = float(_check_nonnegative(getattr(self, name), name, finite=True))
+            object.__setattr__(self, name, value)
+        # (name, low, high, whether each end is excluded)
+        for name, low, high, open_low, open_high in (
+            ("step", 0.0, math.pi, True, False),
+            ("left", 0.0, math.pi, False, False),
+            ("right", 0.0, math.pi, False, False),
+            ("ca_factor", 0.0, 1.0, True, True),
+            ("bank_angle", 0.0, math.pi / 2, False, True),
+        ):
+            value = float(getattr(self, name))
+            above = value > low if open_low else value >= low
+            below = value < high if open_high else value <= high
+            if not (above and below):
+                brackets = (
+                    ("(" if open_low else "[") + f"{low:g}, {high:g}" + (")" if open_high else "]")
+                )
+                raise InputError(f"expected a value in {brackets}", field=name,
+                                 value=getattr(self, name))  # fmt: skip
+            object.__setattr__(self, name, value)
+        for name in ("recovery", "ca_bands"):
+            if not isinstance(getattr(self, name), bool):
+                raise InputError("expected True or False", field=name, value=getattr(self, name))
 
 
 DO_365_SUM_PARAMETERS = SumParameters()
@@ -992,6 +1119,7 @@ DWC_PHASE_I = Alerter(
     "DWC_Phase_I",
     tuple(WcvVolume(zthr=z) for z in ZTHR_ALERTS),
     ALERTING_TIMES_PHASE_I,
+    DO_365_REGIONS,
 )
 """DO-365 Phase I's alerter (DAIDALUS's ``DO_365B_no_SUM``): 0.66 nmi, 35 s; 700,
 450 and 450 ft; 55, 55 and 25 s."""
@@ -999,12 +1127,14 @@ DWC_PHASE_II = Alerter(
     "DWC_Phase_II",
     (WcvVolume(dthr=1500.0 * FT, zthr=450.0 * FT, tthr=0.0),) * 3,
     (45.0, 45.0, 45.0),
+    DO_365_REGIONS,
 )
 """DO-365A Phase II's alerter (terminal area): 1500 ft, TTHR 0, 450 ft; 45 s each."""
 DWC_NON_COOP = Alerter(
     "DWC_Non_Coop",
     (WcvVolume(dthr=2200.0 * FT, zthr=450.0 * FT, tthr=0.0),) * 3,
     (55.0, 55.0, 25.0),
+    DO_365_REGIONS,
 )
 """DO-365B's alerter of non-cooperative traffic: 2200 ft, TTHR 0, 450 ft; 55, 55, 25 s."""
 
@@ -1034,6 +1164,8 @@ class DaidalusConfig:
         DAIDALUS's ``ownship_centric_alerting``.
     sum_parameters : SumParameters
         The z-scores of the errors, for the volumes with ``sum``.
+    bands : BandsParameters
+        Of the horizontal direction bands (:mod:`uavoid.conflict.bands`).
     """
 
     name: str = "DO_365B_no_SUM"
@@ -1043,6 +1175,7 @@ class DaidalusConfig:
     corrective_level: int = 2
     ownship_centric: bool = False
     sum_parameters: SumParameters = DO_365_SUM_PARAMETERS
+    bands: BandsParameters = BandsParameters()
 
     def __post_init__(self) -> None:
         alerters = tuple(self.alerters)
@@ -1055,6 +1188,8 @@ class DaidalusConfig:
             raise InputError(
                 "expected a SumParameters", field="sum_parameters", value=self.sum_parameters
             )
+        if not isinstance(self.bands, BandsParameters):
+            raise InputError("expected a BandsParameters", field="bands", value=self.bands)
         level = self.corrective_level
         if not (isinstance(level, int) and 1 <= level <= len(alerters[0].volumes)):
             raise InputError(
@@ -1137,7 +1272,7 @@ class DaidalusConfig:
                 for v in alerter.volumes
             )
             times = alerter.alerting_times if alerting_times is None else tuple(alerting_times)
-            alerters.append(Alerter(alerter.name, volumes, times))
+            alerters.append(Alerter(alerter.name, volumes, times, alerter.regions))
         return replace(
             self,
             alerters=tuple(alerters),

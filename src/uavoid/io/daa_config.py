@@ -26,8 +26,14 @@ rest does not change it:
 
 Refused, one error naming the key: another detector, DAIDALUS's
 terminal-area logic (``dta_logic`` other than 0), a missing key, a value or unit
-that does not parse. The bands parameters (and early alerting, which needs them)
-are read by DAIDALUS only for its guidance; uavoid ignores them.
+that does not parse. Each alert level's ``_region`` is kept, and the parameters
+of the horizontal direction bands (:class:`uavoid.conflict.do365.BandsParameters`,
+:mod:`uavoid.conflict.bands`): ``turn_rate``, ``bank_angle``, ``step_hdir``,
+``left_hdir``, ``right_hdir``, ``recovery_hdir``, ``min_horizontal_recovery``,
+``min_vertical_recovery``, ``recovery_stability_time``, ``ca_bands``,
+``ca_factor``, ``horizontal_nmac`` and ``vertical_nmac``, DO_365B_no_SUM's
+where absent. The other bands (speed, vertical speed, altitude), their
+hysteresis and early alerting are not read.
 """
 
 from __future__ import annotations
@@ -36,8 +42,10 @@ import re
 from pathlib import Path
 
 from uavoid.conflict.do365 import (
+    REGIONS,
     Alerter,
     AlertingLogic,
+    BandsParameters,
     CylinderVolume,
     DaidalusConfig,
     Volume,
@@ -50,8 +58,6 @@ from uavoid.units import parse_quantity
 
 __all__ = ["REGIONS", "read_daidalus_config"]
 
-REGIONS = ("NONE", "FAR", "MID", "NEAR")
-"""DAIDALUS's conflict regions of an alert level, least severe first."""
 
 _LINE = re.compile(r"^\s*([^=\s#][^=]*?)\s*=\s*(.*?)\s*$")
 _VALUE = re.compile(r"^(.*?)\s*(?:\[([^\]]*)\])?$")
@@ -62,6 +68,22 @@ _WCV = {
 """The well-clear detectors read, and whether each is SUM's."""
 _CYLINDER = "gov.nasa.larcfm.ACCoRD.CDCylinder"
 _TCAS = "gov.nasa.larcfm.ACCoRD.TCAS3D"
+_BANDS = {
+    "turn_rate": ("turn_rate", "angular_rate"),
+    "bank_angle": ("bank_angle", "angle"),
+    "step": ("step_hdir", "angle"),
+    "left": ("left_hdir", "angle"),
+    "right": ("right_hdir", "angle"),
+    "recovery": ("recovery_hdir", "boolean"),
+    "min_horizontal_recovery": ("min_horizontal_recovery", "length"),
+    "min_vertical_recovery": ("min_vertical_recovery", "length"),
+    "recovery_stability_time": ("recovery_stability_time", "time"),
+    "ca_bands": ("ca_bands", "boolean"),
+    "ca_factor": ("ca_factor", "dimensionless"),
+    "horizontal_nmac": ("horizontal_nmac", "length"),
+    "vertical_nmac": ("vertical_nmac", "length"),
+}
+"""BandsParameters' fields: the key of each and its kind."""
 _TCAS_THRESHOLDS = (("TAU", "time"), ("TCOA", "time"), ("DMOD", "length"), ("ZTHR", "length"),
                     ("HMD", "length"))  # fmt: skip
 """A TCAS table's keys (``_TCAS_TAU_i``, ...) and their kinds, in TcasVolume's order."""
@@ -186,7 +208,8 @@ class _Reader:
         if not volumes:
             raise InputError("no alert level (no _alert_1_region)", field=name, source=self.source)
         levels = [i for i, r in enumerate(regions, start=1) if r >= corrective]
-        return Alerter(name, tuple(volumes), tuple(times)), (levels[0] if levels else 0)
+        names = tuple(REGIONS[r] for r in regions)
+        return Alerter(name, tuple(volumes), tuple(times), names), (levels[0] if levels else 0)
 
     def volume(self, alerter: str, detector: str) -> Volume:
         """The volume of an alerter's detector, from its class and thresholds."""
@@ -228,6 +251,24 @@ class _Reader:
         except InputError as exc:  # (levels not increasing)
             raise self._error(exc.message, f"{prefix}_level_1") from None
 
+    def bands(self) -> BandsParameters:
+        """The direction bands' parameters (DO_365B_no_SUM's where the file gives none)."""
+        default = BandsParameters()
+        values: dict[str, float | bool] = {}
+        for name, (key, kind) in _BANDS.items():
+            if key not in self.entries:
+                values[name] = getattr(default, name)
+            elif kind == "boolean":
+                values[name] = self.boolean(key)
+            elif kind == "dimensionless":
+                values[name] = float(self.quantity(key, kind))
+            else:
+                values[name] = self.quantity(key, kind)
+        try:
+            return BandsParameters(**values)  # type: ignore[arg-type]
+        except InputError as exc:
+            raise self._error(exc.message, _BANDS[exc.field or "step"][0]) from None
+
     def config(self) -> DaidalusConfig:
         if self.integer("dta_logic") != 0:
             raise self._error("DAIDALUS's terminal-area logic is not modelled", "dta_logic")
@@ -256,4 +297,5 @@ class _Reader:
             corrective_level=alerters[0][1],
             ownship_centric=self.boolean("ownship_centric_alerting"),
             sum_parameters=self.sum_parameters(),
+            bands=self.bands(),
         )
