@@ -21,7 +21,7 @@ from uavoid import __version__
 from uavoid.errors import InputError, UavoidError
 
 # sub-command modules, in the order ``uavoid --help`` lists them
-_COMMANDS = ("conflicts", "scenarios", "run", "paper", "optimal", "compare")
+_COMMANDS = ("conflicts", "bands", "scenarios", "run", "paper", "optimal", "compare")
 
 
 def name_list(text: str, field: str) -> list[str]:

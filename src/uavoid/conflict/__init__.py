@@ -7,6 +7,8 @@ Modules
     and the protected circle's entry and exit times.
 :mod:`~uavoid.conflict.do365`
     DO-365 horizontal quantities as DAIDALUS prints them.
+:mod:`~uavoid.conflict.bands`
+    DAIDALUS's horizontal direction bands (:func:`direction_bands`).
 :mod:`~uavoid.conflict.turning`
     The paper's prediction for an intruder at constant lateral acceleration:
     search windows and linearization (Eqs. 18-27).
@@ -22,6 +24,7 @@ left. Definitions and the accuracy of the paper's linearization are in
 ``docs/conflict-prediction.md``.
 """
 
+from uavoid.conflict.bands import DirectionBands, direction_bands
 from uavoid.conflict.cpa import StraightConflict, closest_approach, predict_straight
 from uavoid.conflict.do365 import (
     DMOD_PHASE_I,
@@ -63,6 +66,7 @@ __all__ = [
     "STRAIGHT_RADIUS",
     "ConflictPrediction",
     "ConflictPredictor",
+    "DirectionBands",
     "ExactConflict",
     "ExactPredictor",
     "HorizontalMetrics",
@@ -72,6 +76,7 @@ __all__ = [
     "TurningConflict",
     "arc_state",
     "closest_approach",
+    "direction_bands",
     "exact_conflict",
     "exact_turning",
     "horizontal_closure_rate",

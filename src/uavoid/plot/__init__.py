@@ -8,7 +8,9 @@
 * :func:`plot_overview` - the encounter plane beside its time histories;
 * :func:`animate_encounter` - an animated GIF;
 * :func:`plot_conflicts` - a recorded encounter's DO-365 horizontal quantities
-  (``uavoid conflicts --plot``).
+  (``uavoid conflicts --plot``);
+* :func:`plot_direction_bands` - DAIDALUS's direction bands over time
+  (``uavoid bands --plot``).
 
 Every function takes :class:`Trace` objects (plain arrays) and returns a
 :class:`matplotlib.figure.Figure`; :func:`save_figure` writes one.
@@ -16,6 +18,7 @@ Every function takes :class:`Trace` objects (plain arrays) and returns a
 
 from uavoid.plot._common import figure_path, save_figure
 from uavoid.plot.animate import animate_encounter
+from uavoid.plot.bands import plot_direction_bands
 from uavoid.plot.conflicts import plot_conflicts
 from uavoid.plot.encounter import plot_encounter
 from uavoid.plot.overview import plot_overview
@@ -27,6 +30,7 @@ __all__ = [
     "animate_encounter",
     "figure_path",
     "plot_conflicts",
+    "plot_direction_bands",
     "plot_encounter",
     "plot_intruder_acceleration",
     "plot_overview",
