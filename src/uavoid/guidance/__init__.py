@@ -1,6 +1,13 @@
-"""Guidance laws behind one Protocol, registered by name (``paper``, ``near-optimal``, ``mvp``)."""
+"""Guidance laws behind one Protocol, registered by name (``paper``, ``near-optimal``, ``mvp``,
+``daa-bands``)."""
 
-from uavoid.guidance import baselines, mvp, near_optimal, paper  # noqa: F401  (register the laws)
+from uavoid.guidance import (  # noqa: F401  (register the laws)
+    baselines,
+    daa_bands,
+    mvp,
+    near_optimal,
+    paper,
+)
 from uavoid.guidance.base import (
     LAWS,
     Command,
