@@ -9,9 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from law_checks import check_commands
 from uavoid.errors import InputError
 from uavoid.guidance import make_law
-from uavoid.guidance.base import Observation
 from uavoid.guidance.mvp import MvpLaw, MvpParams
 from uavoid.io.scenario_file import builtin_ids, load_scenario
 from uavoid.sim import simulate
@@ -20,35 +20,10 @@ from uavoid.units import FT
 PAPER = [name for name in builtin_ids() if name.startswith("paper-")]
 
 
-def _observation(rng: np.random.Generator, e: int, m: int, t: float = 0.0) -> Observation:
-    return Observation(
-        t=t, dt=float(rng.choice([0.05, 0.1, 1.0])), position=rng.normal(0, 5000, (e, 2)),
-        heading=rng.uniform(-np.pi, np.pi, e), speed=rng.uniform(10, 300, e),
-        max_turn_rate=rng.uniform(0.01, 0.3, e), goal=rng.normal(0, 20000, (e, 2)),
-        safety_radius=rng.uniform(10, 3000, e),
-        intruder_position=rng.normal(0, 5000, (e, m, 2)),
-        intruder_velocity=rng.normal(0, 150, (e, m, 2)),
-        intruder_acceleration=np.zeros((e, m)), intruder_mask=rng.random((e, m)) < 0.8,
-        active=np.ones(e, bool),
-    )  # fmt: skip
-
-
 @settings(max_examples=60, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.integers(1, 6), st.integers(0, 4))
 def test_commands_are_finite_and_within_the_limit(seed: int, e: int, m: int) -> None:
-    rng = np.random.default_rng(seed)
-    law = MvpLaw()
-    law.reset(e)
-    for step in range(4):  # (through updates and between them)
-        obs = _observation(rng, e, m, t=0.5 * step)
-        if step == 3:  # degenerate: an intruder on the ownship, at rest relative to it
-            obs.intruder_position[:, :1] = obs.position[:, None, :]
-            obs.intruder_velocity[:, :1] = obs.velocity[:, None, :]
-            obs.goal[0] = obs.position[0]
-        cmd = law.command(obs)
-        assert np.all(np.isfinite(cmd.turn_rate))
-        assert np.all(np.abs(cmd.turn_rate) <= obs.max_turn_rate)
-        assert cmd.conflict.dtype == bool and cmd.side.dtype == np.int8
+    check_commands(MvpLaw(), seed, e, m)
 
 
 @pytest.mark.parametrize("name", PAPER)

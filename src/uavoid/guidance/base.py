@@ -212,6 +212,21 @@ def law_params(kind: Callable[..., P], params: P | None, overrides: Mapping[str,
     return params
 
 
+def update_due(t: float, last: float, period: float) -> bool:
+    """Whether a law updating every ``period`` s, last at ``last``, updates at ``t``.
+
+    A relative tolerance of 1e-9 keeps steps that add up to the period (ten of
+    0.1 s) from missing it by a rounding.
+    """
+    return t >= last + period - 1e-9 * max(1.0, abs(t))
+
+
+def turn_side(u: FloatArray, manoeuvring: NDArray[np.bool_]) -> NDArray[np.int8]:
+    """:attr:`Command.side` of commands ``u``: the way each turns where manoeuvring, else 0."""
+    turning = np.where(u > 0.0, SIDE_LEFT, np.where(u < 0.0, SIDE_RIGHT, SIDE_NONE))
+    return np.where(manoeuvring, turning, SIDE_NONE).astype(np.int8)
+
+
 def saturate(u: FloatArray, limit: FloatArray) -> FloatArray:
     """Clip a command to ``[-limit, limit]`` and replace non-finite values by 0.
 

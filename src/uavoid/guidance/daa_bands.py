@@ -55,6 +55,8 @@ from uavoid.guidance.base import (
     law_params,
     register_law,
     saturate,
+    turn_side,
+    update_due,
 )
 
 __all__ = ["DaaBandsLaw", "DaaBandsParams"]
@@ -165,7 +167,7 @@ class DaaBandsLaw:
         n = obs.n_encounters
         if self._target.shape[0] != n:
             self.reset(n)
-        if obs.t >= self._last_update + self.params.update_s - 1e-9 * max(1.0, abs(obs.t)):
+        if update_due(obs.t, self._last_update, self.params.update_s):
             self._update(obs)
             self._last_update = obs.t
         target = np.where(self._avoiding, self._target, goal_bearing(obs))
@@ -176,12 +178,8 @@ class DaaBandsLaw:
         flip = self._avoiding & (np.abs(err) > np.pi / 2.0) & (want * err < 0.0)
         err = np.where(flip, err - np.sign(err) * 2.0 * np.pi, err)
         u = saturate(err / obs.dt, obs.max_turn_rate)
-        side = np.where(
-            self._avoiding,
-            np.where(u > 0.0, SIDE_LEFT, np.where(u < 0.0, SIDE_RIGHT, SIDE_NONE)),
-            SIDE_NONE,
-        ).astype(np.int8)
-        return Command(turn_rate=u, conflict=self._avoiding.copy(), side=side)
+        avoiding = self._avoiding.copy()
+        return Command(turn_rate=u, conflict=avoiding, side=turn_side(u, avoiding))
 
     def _update(self, obs: Observation) -> None:
         """The bands of every active encounter with traffic, and the track to fly."""

@@ -55,15 +55,14 @@ import numpy as np
 from uavoid.angles import wrap_pi
 from uavoid.errors import InputError
 from uavoid.guidance.base import (
-    SIDE_LEFT,
-    SIDE_NONE,
-    SIDE_RIGHT,
     Command,
     Observation,
     goal_bearing,
     law_params,
     register_law,
     saturate,
+    turn_side,
+    update_due,
 )
 
 __all__ = ["MvpLaw", "MvpParams"]
@@ -160,16 +159,13 @@ class MvpLaw:
         n = obs.n_encounters
         if self._resolving.shape[0] != n:
             self.reset(n)
-        if obs.t >= self._last_update + self.params.update_s - 1e-9 * max(1.0, abs(obs.t)):
+        if update_due(obs.t, self._last_update, self.params.update_s):
             self._update(obs)
             self._last_update = obs.t
         target = np.where(self._mode == 0, goal_bearing(obs), self._target)
         u = saturate(wrap_pi(target - obs.heading) / obs.dt, obs.max_turn_rate)
         resolving = self._mode != 0
-        side = np.where(
-            resolving, np.where(u > 0.0, SIDE_LEFT, np.where(u < 0.0, SIDE_RIGHT, SIDE_NONE)), 0
-        ).astype(np.int8)
-        return Command(turn_rate=u, conflict=resolving, side=side)
+        return Command(turn_rate=u, conflict=resolving, side=turn_side(u, resolving))
 
     def _update(self, obs: Observation) -> None:
         """Detection, resolution and resumption at an update: the mode and target heading."""
