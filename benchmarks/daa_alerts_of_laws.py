@@ -13,7 +13,7 @@ many were alerted correctively before, late, or not at all, with the median
 lead time. Nothing is asserted or tuned.
 
     .venv/bin/python benchmarks/daa_alerts_of_laws.py [--n 100] [--seed 1]
-        [--laws paper,near-optimal,mvp] [--config CONF]
+        [--laws paper,near-optimal,mvp,daa-bands] [--config CONF]
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=100)
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--laws", default="paper,near-optimal,mvp")
+    parser.add_argument("--laws", default="paper,near-optimal,mvp,daa-bands")
     parser.add_argument("--config", help="a DAIDALUS .conf (default DO_365B_no_SUM)")
     args = parser.parse_args()
     config = DO_365B_NO_SUM if args.config is None else read_daidalus_config(args.config)
