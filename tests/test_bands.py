@@ -292,3 +292,17 @@ def test_cli_bands_refuses_in_one_line(argv: list[str], field: str, capsys) -> N
     assert main(["bands", str(H1), *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and field in err[0]
+
+
+def test_limits_left_and_right_clip_the_ranges_and_boundaries_prefer_clear() -> None:
+    # 50 degrees left and 20 right in 3-degree steps: DAIDALUS searches 17 and 7
+    # steps (51 and 21 degrees) and clips the bands to the limits; outside them
+    # the region is UNKNOWN. On a boundary a clear range wins.
+    params = replace(DO_365B_NO_SUM.bands, left=50.0 * DEG, right=20.0 * DEG, step=3.0 * DEG)
+    b = direction_bands([0, 0, 0], [0, 200, 0], [[0, 20000, 0]], [[0, -200, 0]],
+                        parameters=params)  # fmt: skip
+    assert _ranges(b) == [(0.0, 9.0, "NEAR"), (9.0, 20.0, "NONE"), (310.0, 351.0, "NONE"),
+                          (351.0, 360.0, "NEAR")]  # fmt: skip
+    assert b.region_at(math.radians(100.0)) == "UNKNOWN"
+    assert b.region_at(math.radians(9.0)) == "NONE" and b.region_at(0.0) == "NEAR"
+    assert b.region_at(math.radians(5.0)) == "NEAR"

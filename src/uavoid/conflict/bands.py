@@ -99,12 +99,24 @@ class DirectionBands:
     recovery_factor: int = 0
 
     def region_at(self, course: float) -> str:
-        """The region of a course (rad clockwise from north); ``UNKNOWN`` outside the ranges."""
+        """The region of a course (rad clockwise from north); ``UNKNOWN`` outside the ranges.
+
+        On the boundary of two ranges, as in DAIDALUS, a clear (``NONE`` or
+        ``RECOVERY``) one wins, else the more severe.
+        """
         c = float(course) % (2.0 * math.pi)
-        inside = (self.low <= c) & (c <= self.high)
+        if c == 0.0 and self.high.size and self.high[-1] >= 2.0 * math.pi:
+            c_alt = 2.0 * math.pi  # (north is both ends of the circle)
+        else:
+            c_alt = c
+        inside = ((self.low <= c) & (c <= self.high)) | ((self.low <= c_alt) & (c_alt <= self.high))
         if not inside.any():
             return "UNKNOWN"
-        return BAND_REGIONS[int(self.region[np.argmax(inside)])]
+        regions = self.region[inside].tolist()
+        for clear in (BAND_REGIONS.index("RECOVERY"), BAND_REGIONS.index("NONE")):
+            if clear in regions:
+                return BAND_REGIONS[clear]
+        return BAND_REGIONS[max(regions)]
 
 
 _Modelled = WcvVolume | CylinderVolume
@@ -168,6 +180,7 @@ class _Search:
         self.lookahead = lookahead
         # the steps to each side (DAIDALUS's maxdown / maxup), a side's last
         # direction at most pi away
+        self.left, self.right = params.left, params.right
         self.max_left = self._steps(params.left, step)
         self.max_right = self._steps(params.right, step)
         # j = -max_left .. max_right: -j steps left of the track, j right
@@ -445,11 +458,15 @@ def _ranges(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intp]]:
     """Segment colours to absolute course ranges, split at north, neighbours merged."""
     two_pi = 2.0 * math.pi
-    starts = search.course + search.j[:-1] * search.step
     pieces: list[tuple[float, float, int]] = []
-    for a, c in zip(starts, colour, strict=True):
-        lo = a % two_pi
-        hi = lo + search.step
+    for j, c in zip(search.j[:-1].tolist(), colour.tolist(), strict=True):
+        # (the last steps may reach past left_hdir / right_hdir: clipped to them)
+        rel_lo = max(j * search.step, -search.left)
+        rel_hi = min((j + 1) * search.step, search.right)
+        if rel_hi - rel_lo <= _EPS:
+            continue
+        lo = (search.course + rel_lo) % two_pi
+        hi = lo + (rel_hi - rel_lo)
         if hi > two_pi * (1.0 + _EPS):
             pieces += [(lo, two_pi, int(c)), (0.0, hi - two_pi, int(c))]
         else:
