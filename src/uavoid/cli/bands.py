@@ -25,7 +25,7 @@ import numpy as np
 
 from uavoid.cli import output_path, write_output
 from uavoid.cli.conflicts import file_alerters, format_number
-from uavoid.conflict.bands import BAND_REGIONS, DirectionBands, direction_bands
+from uavoid.conflict.bands import BAND_REGIONS, DirectionBands, check_config, direction_bands
 from uavoid.conflict.do365 import DO_365B_NO_SUM, DaidalusConfig
 from uavoid.errors import InputError
 from uavoid.io.daa import read_daa
@@ -149,6 +149,10 @@ def _config(args: argparse.Namespace) -> DaidalusConfig:
         if not 0.0 < lookahead <= 1e6:
             raise InputError("expected more than 0 s, at most 1e6 s", field="--lookahead",
                              value=args.lookahead)  # fmt: skip
+    try:
+        check_config(config)
+    except InputError as exc:
+        raise InputError(exc.message, field="--config", value=args.config) from None
     return replace(config, bands=bands, lookahead=lookahead)
 
 

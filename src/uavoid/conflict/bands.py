@@ -62,7 +62,7 @@ from uavoid.conflict.do365 import (
 from uavoid.errors import InputError
 from uavoid.units import G0
 
-__all__ = ["BAND_REGIONS", "DirectionBands", "direction_bands"]
+__all__ = ["BAND_REGIONS", "DirectionBands", "check_config", "direction_bands"]
 
 BAND_REGIONS = ("NONE", "FAR", "MID", "NEAR", "RECOVERY")
 """The regions of a range, least severe first (DAIDALUS's ``BandsRegion`` order)."""
@@ -143,6 +143,24 @@ def _enters(volume: _Modelled, s: NDArray, v: NDArray, a: NDArray, b: NDArray) -
 def _inside(volume: _Modelled, s: NDArray, v: NDArray) -> NDArray:
     zero = np.zeros(s.shape[:-1])
     return _enters(volume, s, v, zero, zero)
+
+
+def check_config(config: DaidalusConfig) -> None:
+    """Refuse a configuration whose bands are not computed here, before any work.
+
+    Raises
+    ------
+    InputError
+        Naming ``regions`` for an alerter without them, ``config`` for a level
+        with bands (a region other than ``NONE``) whose volume is SUM's or a
+        TCAS II table.
+    """
+    for alerter in config.alerters:
+        if alerter.regions is None:
+            raise InputError(f"alerter {alerter.name} has no regions: no bands", field="regions")
+        for volume, region in zip(alerter.volumes, alerter.regions, strict=True):
+            if region != "NONE":
+                _modelled(volume, "config")
 
 
 def _modelled(volume: Volume, field: str) -> _Modelled:
