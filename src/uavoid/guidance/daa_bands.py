@@ -25,7 +25,9 @@ Every ``update_s`` (1 s, DAIDALUS's usual rate), for every encounter:
   until the next update (the heading held if the track is within half a step
   of it: the bands' edges lie on a grid of tracks about the current one, so
   they move by a step as the heading moves by a fraction of one); out of
-  conflict, onto the goal's bearing every step.
+  conflict, onto the goal's bearing every step, except that a goal inside the
+  circle of that turn (which would be circled for ever) is first flown past
+  straight on, where the last bands had that track clear.
 
 It is not time-optimal (the bands know nothing of the goal beyond the bearing
 compared) and projects every intruder straight, so a turning intruder can
@@ -44,6 +46,7 @@ import numpy as np
 from uavoid.angles import wrap_pi
 from uavoid.conflict.bands import BAND_REGIONS, DirectionBands, direction_bands
 from uavoid.conflict.do365 import Alerter, BandsParameters, CylinderVolume, DaidalusConfig
+from uavoid.conflict.turning import turn_circle
 from uavoid.errors import InputError
 from uavoid.guidance.base import (
     SIDE_LEFT,
@@ -160,6 +163,7 @@ class DaaBandsLaw:
         self._avoiding = np.zeros(n_encounters, dtype=bool)
         self._side = np.zeros(n_encounters, dtype=np.int8)  # the side taken last
         self._turn = np.zeros(n_encounters)  # the last turn's sense, +1 clockwise
+        self._straight_clear = np.ones(n_encounters, dtype=bool)  # (the track flown)
         self._last_update = -math.inf
 
     def command(self, obs: Observation) -> Command:
@@ -170,8 +174,17 @@ class DaaBandsLaw:
         if update_due(obs.t, self._last_update, self.params.update_s):
             self._update(obs)
             self._last_update = obs.t
-        target = np.where(self._avoiding, self._target, goal_bearing(obs))
+        goal = goal_bearing(obs)
+        target = np.where(self._avoiding, self._target, goal)
         err = wrap_pi(target - obs.heading)
+        # a goal inside the circle of the turn toward it is never reached by that turn,
+        # which would circle it for ever (random-s2-0054): fly straight on, where the
+        # last bands had the track flown clear, until the goal is outside that circle
+        toward = np.sign(err) * obs.speed * obs.max_turn_rate
+        centre, radius = turn_circle(obs.position, obs.velocity, toward)
+        off = obs.goal - centre  # (inf where the goal's bearing is the heading)
+        inside = np.einsum("ei,ei->e", off, off) < (radius * (1.0 - 1e-9)) ** 2
+        err = np.where(~self._avoiding & inside & self._straight_clear, 0.0, err)
         # a track more than 90 degrees off is turned to the way chosen (clockwise,
         # +1, is a negative u), not the shorter way, which flips about 180 degrees
         want = -self._turn
@@ -189,8 +202,10 @@ class DaaBandsLaw:
             mask = obs.intruder_mask[e]
             if not (obs.active[e] and mask.any() and obs.speed[e] > 0.0):
                 self._avoiding[e], self._side[e], self._turn[e] = False, SIDE_NONE, 0.0
+                self._straight_clear[e] = True
                 continue
             bands = self._bands(obs, e, mask)
+            self._straight_clear[e] = _free_at(bands, bands.course, 0.0)
             goal_course = (math.pi / 2.0 - goal[e]) % (2.0 * math.pi)
             if _free_at(bands, goal_course, math.radians(self.params.edge_deg)):
                 self._avoiding[e], self._side[e], self._turn[e] = False, SIDE_NONE, 0.0
