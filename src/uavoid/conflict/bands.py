@@ -130,9 +130,10 @@ def _interval(volume: _Modelled, s: NDArray, v: NDArray) -> tuple[NDArray, NDArr
     return (*_wcv_interval(s, v, volume.dthr, volume.zthr, volume.tthr, volume.tcoa), False)
 
 
-def _enters(volume: _Modelled, s: NDArray, v: NDArray, a: NDArray, b: NDArray) -> NDArray:
-    """Whether the straight projection is in the volume at some time of ``[a, b]``."""
-    t_in, t_out, open_ = _interval(volume, s, v)
+def _enters(interval: tuple[NDArray, NDArray, bool], a: NDArray, b: NDArray) -> NDArray:
+    """Whether a straight projection, in a volume over ``interval`` (:func:`_interval`),
+    is in it at some time of ``[a, b]``."""
+    t_in, t_out, open_ = interval
     with np.errstate(invalid="ignore"):
         lo, hi = np.maximum(t_in, a), np.minimum(t_out, b)
         if open_:  # (a point window: strictly inside at it)
@@ -140,9 +141,10 @@ def _enters(volume: _Modelled, s: NDArray, v: NDArray, a: NDArray, b: NDArray) -
         return (lo <= hi) & (a <= b)
 
 
-def _inside(volume: _Modelled, s: NDArray, v: NDArray) -> NDArray:
-    zero = np.zeros(s.shape[:-1])
-    return _enters(volume, s, v, zero, zero)
+def _inside(interval: tuple[NDArray, NDArray, bool]) -> NDArray:
+    """Whether the projection is in the volume now."""
+    zero = np.zeros(np.shape(interval[0]))
+    return _enters(interval, zero, zero)
 
 
 def check_config(config: DaidalusConfig) -> None:
@@ -252,12 +254,15 @@ class _Search:
             volume, b_i, cyl = own_volume, b, cylinder
             if cylinder is not None and b > horizon:
                 volume, b_i, cyl = cylinder, 0.0, None
+            # (each volume's interval once, for the windows and the turn's instants)
+            span = _interval(volume, s, v)
+            cyl_span = None if cyl is None else _interval(cyl, s, v)
             end = np.minimum(lookahead, horizon + t)
             start = np.maximum(b_i, t)
-            conflict = (t <= end) & (b_i <= end) & _enters(volume, s, v, start - t, end - t)
-            if cyl is not None:
+            conflict = (t <= end) & (b_i <= end) & _enters(span, start - t, end - t)
+            if cyl_span is not None:
                 c_end = min(lookahead, b_i)
-                conflict |= (t <= c_end) & _enters(cyl, s, v, np.zeros_like(t), c_end - t)
+                conflict |= (t <= c_end) & _enters(cyl_span, np.zeros_like(t), c_end - t)
             red = conflict
             if not self.instantaneous:  # in the volume at one of the turn's instants
                 ts = self.tstep
@@ -266,10 +271,10 @@ class _Search:
                     (self.k >= math.ceil(b_i / ts - _EPS))
                     & (self.k <= math.floor(lookahead / ts + _EPS))
                     & soon
-                    & _inside(volume, s, v)
+                    & _inside(span)
                 )
-                if cyl is not None:
-                    los |= (self.k <= math.floor(b_i / ts + _EPS)) & soon & _inside(cyl, s, v)
+                if cyl_span is not None:
+                    los |= (self.k <= math.floor(b_i / ts + _EPS)) & soon & _inside(cyl_span)
                 red = red | _from_first(los, self.max_left)
             ok &= ~red
         return ok
@@ -282,20 +287,14 @@ def _from_first(los: NDArray[np.bool_], centre: int) -> NDArray[np.bool_]:
     return np.concatenate([left[:-1], right])
 
 
-def _runs(green: NDArray[np.bool_]) -> list[tuple[int, int]]:
-    """Index runs ``[lo, hi]`` of conflict-free directions, ``lo < hi`` (a lone one is none)."""
-    padded = np.concatenate([[False], green, [False]])
-    edges = np.flatnonzero(np.diff(padded.astype(np.int8)))
-    return [(int(a), int(b) - 1) for a, b in zip(edges[::2], edges[1::2], strict=True)
-            if b - 1 > a]  # fmt: skip
-
-
 def _segments_free(green: NDArray[np.bool_]) -> NDArray[np.bool_]:
-    """For each segment between neighbouring directions, whether a band covers it."""
-    free = np.zeros(green.shape[0] - 1, dtype=bool)
-    for lo, hi in _runs(green):
-        free[lo:hi] = True
-    return free
+    """For each segment between neighbouring directions, whether a band covers it.
+
+    A band runs from the first to the last of a run of conflict-free directions,
+    so it covers exactly the segments with both ends free (a lone free direction
+    is none).
+    """
+    return green[:-1] & green[1:]
 
 
 def direction_bands(
