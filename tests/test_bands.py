@@ -228,6 +228,9 @@ def test_refused_input_names_the_field() -> None:
     with pytest.raises(InputError) as err:
         direction_bands(good[0], [np.nan, 1, 0], *good[2:])
     assert err.value.field == "own_vel"
+    with pytest.raises(InputError) as err:  # (the alerting takes one; the bands cannot)
+        direction_bands(*good, replace(DO_365B_NO_SUM, lookahead=math.inf))
+    assert err.value.field == "lookahead"
     sum_config = read_daidalus_config(CONFIGURATIONS / "DO_365B_SUM.conf")
     with pytest.raises(InputError, match="SUM"):
         direction_bands(*good, sum_config)

@@ -331,8 +331,9 @@ def direction_bands(
     ------
     InputError
         For states of the wrong shape or not finite, an ownship without ground
-        speed (``own_vel``), an alerter out of range, an alerter without regions,
-        or volumes the bands do not model (SUM's, TCAS II's).
+        speed (``own_vel``), an infinite lookahead, an alerter out of range, an
+        alerter without regions, or volumes the bands do not model (SUM's,
+        TCAS II's).
 
     Examples
     --------
@@ -347,6 +348,9 @@ def direction_bands(
     ('NEAR', 'NONE')
     """
     params = config.bands if parameters is None else parameters
+    if not math.isfinite(config.lookahead):  # (DaidalusConfig takes one, for alerting)
+        raise InputError("the bands need a finite lookahead", field="lookahead",
+                         value=config.lookahead)  # fmt: skip
     if not isinstance(params, BandsParameters):
         raise InputError("expected a BandsParameters", field="parameters", value=params)
     own_p = _vector(own_pos, "own_pos", (3,))
